@@ -24,7 +24,7 @@ from discforce.calibrate.repose_search import (
     search,
     set_params,
 )
-from discforce.dem.config import ReposeConfig
+from discforce.config.dem import ReposeConfig
 from discforce.errors import ConfigError
 
 MU = "contact.soil_soil.rolling_friction"

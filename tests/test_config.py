@@ -6,8 +6,8 @@ import pytest
 
 from discforce.analytical.inputs import Operation, Soil
 from discforce.errors import ConfigError
-from discforce.io.config import validate
-from discforce.io.units import parse_quantity
+from discforce.config.schema import validate
+from discforce.config.units import parse_quantity
 
 
 def test_units_to_si():
@@ -45,7 +45,7 @@ def test_unknown_key_and_range_errors_name_the_field():
 
 
 def test_replace_keeps_nested_angles():
-    from discforce.dem.config import DiscRunConfig
+    from discforce.config.dem import DiscRunConfig
 
     cfg = DiscRunConfig(sweep=45, tilt=0, rotation={"mode": "prescribed", "rpm": 10.0})
     r = cfg.replace(sweep=26)

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from discforce.dem import bed as B
-from discforce.dem.config import BedConfig, MonoPsd, TablePsd
-from discforce.io.config import validate
+from discforce.dem.scenarios import bed as B
+from discforce.config.dem import BedConfig, MonoPsd, TablePsd
+from discforce.config.schema import validate
 
 # A small bed that runs in seconds: 0.15 x 0.15 x 0.08 m of 10 mm spheres (about 300 particles). Y is
 # 1.16e6 Pa (EDEM's default per Ucgul 2023, cited in the DEM spec) instead of the 1e7 Pa default: the

@@ -10,9 +10,9 @@ import pytest
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-import discforce.dem.config as cfg
-from discforce.blade import Disc
-from discforce.dem.config import (
+import discforce.config.dem as cfg
+from discforce.config.disc import Disc
+from discforce.config.dem import (
     BedConfig,
     ContactParams,
     DiscRunConfig,
@@ -24,7 +24,7 @@ from discforce.dem.config import (
     scenario_from_dict,
 )
 from discforce.errors import ConfigError
-from discforce.io.config import validate
+from discforce.config.schema import validate
 
 
 def err(model, data):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from discforce.dem import engine
-from discforce.dem.config import ContactParams
+from discforce.config.dem import ContactParams
 
 
 def small_world(n_side=6, threads=1, seed=3):

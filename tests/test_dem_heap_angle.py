@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from discforce.dem.heap_angle import heap_angle, repose_summary, surface_profile
+from discforce.dem.post.heap_angle import heap_angle, repose_summary, surface_profile
 
 R_TRAY = 0.1  # m, the paper's 200 mm tray
 TRAY_TOP = 0.0225  # m, tray rim height

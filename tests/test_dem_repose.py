@@ -18,8 +18,8 @@ import pytest
 import typer
 
 from discforce.calibrate.repose_search import config_fingerprint, set_params
-from discforce.dem.config import load_scenario, psd_mean_volume
-from discforce.dem.repose import (
+from discforce.config.dem import load_scenario, psd_mean_volume
+from discforce.dem.scenarios.repose import (
     PACKED_SOLID_FRACTION,
     QUICK,
     equal_sphere_time_step,
@@ -55,7 +55,7 @@ def test_quick_preset_matches_example_file():
 
 
 def test_time_step_formula_matches_engine():
-    from discforce.dem.repose import build_rig
+    from discforce.dem.scenarios.repose import build_rig
 
     cfg = quick_config(**TINY)
     rig = build_rig(cfg, 1)
@@ -95,25 +95,25 @@ def test_table_psd_fill_draws_both_sizes():
 
 @pytest.fixture
 def dem_cli(monkeypatch):
-    """Run `discforce dem ...` in-process: the real sub-app when discforce.dem.commands exists, else a
+    """Run `discforce dem ...` in-process: the real sub-app when discforce.cli.dem exists, else a
     stand-in `dem_app` (removed afterwards) so that the repose commands can be tested on their own."""
     try:
-        import discforce.dem.commands  # noqa: F401  (imports the repose commands at its end)
+        import discforce.cli.dem  # noqa: F401  (imports the repose commands at its end)
     except ModuleNotFoundError as exc:
-        if exc.name != "discforce.dem.commands":
+        if exc.name != "discforce.cli.dem":
             raise
     else:
-        import discforce.dem.repose_commands  # noqa: F401
+        import discforce.cli.repose  # noqa: F401
         from discforce.cli import main
 
         yield lambda args: main(["dem", *args])
         return
 
-    saved = sys.modules.pop("discforce.dem.repose_commands", None)
-    fake = types.ModuleType("discforce.dem.commands")
+    saved = sys.modules.pop("discforce.cli.repose", None)
+    fake = types.ModuleType("discforce.cli.dem")
     fake.dem_app = typer.Typer(no_args_is_help=True)
-    monkeypatch.setitem(sys.modules, "discforce.dem.commands", fake)
-    import discforce.dem.repose_commands  # noqa: F401  (registers on the stand-in)
+    monkeypatch.setitem(sys.modules, "discforce.cli.dem", fake)
+    import discforce.cli.repose  # noqa: F401  (registers on the stand-in)
 
     app = typer.Typer()
     app.add_typer(fake.dem_app, name="dem")
@@ -129,9 +129,9 @@ def dem_cli(monkeypatch):
         return 0
 
     yield run
-    sys.modules.pop("discforce.dem.repose_commands", None)
+    sys.modules.pop("discforce.cli.repose", None)
     if saved is not None:
-        sys.modules["discforce.dem.repose_commands"] = saved
+        sys.modules["discforce.cli.repose"] = saved
 
 
 def test_calibrate_command_bad_parameter_is_one_line(dem_cli, capsys, tmp_path):

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from discforce.dem.disc_run import start_run
+from discforce.dem.scenarios.disc_run import start_run
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "examples" / "tiny.toml"
@@ -108,7 +108,7 @@ def _tiny_bed_toml() -> str:
 
 @pytest.mark.slow
 def test_interrupted_bed_resumes_bitwise(tmp_path):
-    from discforce.dem.bed import start_bed
+    from discforce.dem.scenarios.bed import start_bed
 
     cfg = tmp_path / "bed.toml"
     cfg.write_text(_tiny_bed_toml())

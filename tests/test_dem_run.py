@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from discforce.dem import disc_run as R
-from discforce.dem.bed import Bed
-from discforce.dem.config import scenario_from_dict
+from discforce.dem.scenarios import disc_run as R
+from discforce.dem.scenarios.bed import Bed
+from discforce.config.dem import scenario_from_dict
 from discforce.dem.engine import STEEL, build_world, disc_frame, quat_from_matrix
-from discforce.io.config import load_toml
+from discforce.config.schema import load_toml
 from discforce.io.tables import read_forces
 from discforce.io.vtk import read_pvd
 
@@ -137,7 +137,7 @@ def test_paper_configs_are_the_generated_ones_and_load():
     """examples/paper/** are written by examples/make_paper_configs.py: they agree, and every file loads."""
     import importlib.util
 
-    from discforce.dem.config import load_scenario
+    from discforce.config.dem import load_scenario
 
     spec = importlib.util.spec_from_file_location("make_paper_configs", ROOT / "examples" / "make_paper_configs.py")
     mod = importlib.util.module_from_spec(spec)

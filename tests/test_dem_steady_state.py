@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from discforce.dem.steady_state import (
+from discforce.dem.post.steady_state import (
     SteadyWindow,
     engaged_mask,
     find_steady_window,

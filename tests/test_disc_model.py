@@ -9,7 +9,7 @@ from discforce.analytical import Operation, Options, Soil, predict
 from discforce.analytical.disc_geometry import DiscSection
 from discforce.analytical.element_integration import integrate
 from discforce.analytical.passive_failure import factors
-from discforce.io.config import G
+from discforce.config.schema import G
 
 SOIL = Soil(bulk_density=1860, cohesion=9000, adhesion=3700, phi=35, delta=26.57)
 

@@ -77,8 +77,8 @@ def cli_main(monkeypatch):
     analytical commands are not installed)."""
     import discforce.cli as cli
 
-    if importlib.util.find_spec("discforce.commands_analytical") is None:
-        monkeypatch.setattr(cli, "_register", lambda: __import__("discforce.validate.commands"))
+    if importlib.util.find_spec("discforce.cli.analytical") is None:
+        monkeypatch.setattr(cli, "_register", lambda: __import__("discforce.cli.validate"))
     return cli.main
 
 

@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import field_validator
 
-from discforce.io.config import G, Angle, Density, Length, Model, Number, Pressure, Speed
+from discforce.config.schema import G, Angle, Density, Length, Model, Number, Pressure, Speed
 
 
 class Soil(Model):

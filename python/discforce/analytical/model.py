@@ -26,10 +26,10 @@ from discforce.analytical.inputs import Operation, Options, Soil
 from discforce.analytical.partition import components
 from discforce.analytical.passive_failure import Factors, factors
 from discforce.analytical.scrubbing import accumulation_surcharge, jaky_k0, scrub_normal_force
-from discforce.blade import Disc
+from discforce.config.disc import Disc
 from discforce.data import table4_rpm
 from discforce.errors import ConfigError
-from discforce.io.config import G
+from discforce.config.schema import G
 
 RPM = 60.0 / (2.0 * math.pi)
 

@@ -7,9 +7,9 @@ from pathlib import Path
 import tomllib
 
 from discforce.analytical.inputs import Soil
-from discforce.blade import Disc
+from discforce.config.disc import Disc
 from discforce.errors import ConfigError
-from discforce.io.config import load_toml, validate
+from discforce.config.schema import load_toml, validate
 
 _SOILS = files("discforce.data").joinpath("soils")
 

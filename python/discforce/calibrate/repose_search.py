@@ -3,11 +3,11 @@
 The paper chose e and mu_r by trial and error (Table 3): e = 0.3 -> 0.1 at mu_r = 0.3 changed the angle
 by 0.2 deg, mu_r from 0.24 to 0.32 by 6.2 deg. Rolling friction is the lever: the angle rises with it.
 This module does the same search by rule, on a noisy response (each trial is a mean over random fills
-with a standard error, :func:`discforce.dem.repose.run_repose`):
+with a standard error, :func:`discforce.dem.scenarios.repose.run_repose`):
 
 Parameters
 ----------
-A parameter is a dotted name of a number field of :class:`~discforce.dem.config.ReposeConfig`, e.g.
+A parameter is a dotted name of a number field of :class:`~discforce.config.dem.ReposeConfig`, e.g.
 ``contact.soil_soil.friction`` or ``contact.soil.yield_strength``; ``e`` and ``mu_r`` stand for
 ``contact.soil_soil.restitution`` and ``contact.soil_soil.rolling_friction`` (:data:`ALIASES`). Values
 are in SI units (Pa, J/m^3, m). A name that is not such a field is a
@@ -118,7 +118,7 @@ def _is_float(ann: Any) -> bool:
 
 
 def _repose_fields() -> list[str]:
-    from discforce.dem.config import ReposeConfig
+    from discforce.config.dem import ReposeConfig
 
     return [n for n in number_fields(ReposeConfig) if n not in NOT_SEARCHED]
 
@@ -170,7 +170,7 @@ def set_params(cfg: BaseModel, values: Mapping[str, float]) -> Any:
 
 
 def _set(model: BaseModel, parts: list[str], value: float, full: str) -> BaseModel:
-    from discforce.io.config import SI
+    from discforce.config.schema import SI
 
     head = parts[0]
     if head not in type(model).model_fields:
@@ -589,9 +589,9 @@ def search(evaluate: Callable[[dict[str, float]], Measurement], start: Mapping[s
 
 
 def repose_evaluator(cfg: Any, show: bool = True) -> Callable[[dict[str, float]], Measurement]:
-    """evaluate(values) for :func:`search`: :func:`~discforce.dem.repose.run_repose` on ``cfg`` with
+    """evaluate(values) for :func:`search`: :func:`~discforce.dem.scenarios.repose.run_repose` on ``cfg`` with
     the values set."""
-    from discforce.dem.repose import run_repose
+    from discforce.dem.scenarios.repose import run_repose
 
     def evaluate(values: dict[str, float]) -> Measurement:
         res = run_repose(set_params(cfg, values), show=show)
@@ -607,7 +607,7 @@ def calibrate_repose(cfg: Any, params: str | Sequence[str] = ("e", "mu_r"), *, t
                      tolerance_deg: float | None = None, csv_path: str | Path | None = None, show: bool = True,
                      on_trial: Callable[[Trial], None] | None = None,
                      evaluate: Callable[[dict[str, float]], Measurement] | None = None) -> SearchResult:
-    """Calibrate ``params`` of a :class:`~discforce.dem.config.ReposeConfig` to ``target_deg`` (default
+    """Calibrate ``params`` of a :class:`~discforce.config.dem.ReposeConfig` to ``target_deg`` (default
     ``cfg.target_angle``) by :func:`search`, with trials logged to (and resumed from) ``csv_path``.
     ``grid`` keys may be aliases. ``evaluate`` replaces the DEM (for tests and studies)."""
     names = resolve_params(params)

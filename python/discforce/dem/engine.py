@@ -2,7 +2,7 @@
 
 ``World`` and ``Shape`` come from the private extension ``discforce._core`` (Rust crate ``dem``);
 this module re-exports them with the engine's named exceptions, and adds what every scenario needs:
-a world built from a :class:`~discforce.dem.config.ContactParams`, the orientation of the disc from its
+a world built from a :class:`~discforce.config.dem.ContactParams`, the orientation of the disc from its
 sweep and tilt, and :class:`Stepper`, which advances a world in chunks with a progress bar (ETA and
 particle-steps/s), writes a checkpoint every few minutes of wall time and on Ctrl-C, and never lets
 wall time change the physics (so an interrupted and resumed run gives the same numbers).
@@ -31,7 +31,7 @@ from discforce._core import (  # noqa: F401  (re-exported)
     World,
     engine_version,
 )
-from discforce.dem.config import ContactParams
+from discforce.config.dem import ContactParams
 
 SOIL, STEEL = 0, 1
 GRAVITY = (0.0, 0.0, -9.81)  # m/s^2, as in the peer decks (shared/peers)

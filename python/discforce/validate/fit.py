@@ -36,7 +36,7 @@ import numpy as np
 from scipy import optimize, stats
 
 from discforce.errors import ConfigError
-from discforce.io.units import parse_quantity
+from discforce.config.units import parse_quantity
 from discforce.validate.measured import COMPONENTS, Measured
 from discforce.validate.metrics import Metrics, compare
 from discforce.validate.predictions import default_soil, evaluate, get_predict

@@ -24,7 +24,7 @@ from typing import Any, Callable
 import numpy as np
 
 from discforce.errors import ConfigError
-from discforce.io.units import parse_quantity
+from discforce.config.units import parse_quantity
 from discforce.validate.measured import COMPONENTS, Measured
 
 ModelFn = Callable[..., Any]

@@ -21,7 +21,7 @@ from typing import Annotated, Any, TypeVar
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 
 from discforce.errors import ConfigError
-from discforce.io.units import parse_quantity
+from discforce.config.units import parse_quantity
 
 G = 9.81  # m/s^2, standard gravity (rounded as in the DEM decks of shared/peers)
 

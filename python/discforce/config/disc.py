@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import model_validator
 
-from discforce.io.config import Angle, Length, Model
+from discforce.config.schema import Angle, Length, Model
 
 
 class Disc(Model):

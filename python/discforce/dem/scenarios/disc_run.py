@@ -21,7 +21,7 @@ rolling direction: a positive spin about n moves the lowest point of the rim by
 omega n x (-r v) = -omega r t, backward (t_x = cos beta > 0), as rolling forward does (checked in
 tests/test_dem_run.py by following a point of the rim). **Free**: the engine's free axle,
 I_axle d(omega)/dt = M_axle - M_bearing with M_bearing = bearing_torque + bearing_coefficient |F|
-(:class:`~discforce.dem.config.FreeRotation`), starting at ``initial_rpm``.
+(:class:`~discforce.config.dem.FreeRotation`), starting at ``initial_rpm``.
 
 Records
 -------
@@ -33,7 +33,7 @@ surface go to ``snapshots/`` (.vtp, series ``run.pvd``: part 0 particles, part 1
 
 Summary (``summary.json``)
 --------------------------
-The steady-state window (:func:`~discforce.dem.steady_state.steady_state`) over the part of the record
+The steady-state window (:func:`~discforce.dem.post.steady_state.steady_state`) over the part of the record
 where the footprint is inside the bed with the criteria's margin: the common window of draught,
 vertical and side force (and of the rpm of a free disc), if it is at least ``steady.min_fraction`` of
 the engaged record long; else the draught's own window (``window_source`` says which; each column's
@@ -59,7 +59,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from discforce.dem.bed import (
+from discforce.dem.scenarios.bed import (
     BED_STAGES,
     Bed,
     BedLayout,
@@ -69,12 +69,12 @@ from discforce.dem.bed import (
     save_bed,
     write_bed_json,
 )
-from discforce.dem.config import DiscRunConfig, FreeRotation, scenario_from_dict
+from discforce.config.dem import DiscRunConfig, FreeRotation, scenario_from_dict
 from discforce.dem.engine import STEEL, Shape, World, disc_frame, quat_from_matrix
-from discforce.dem.run_state import RunFolder, RunState, StageRunner, ResumeError, threads_for
-from discforce.dem.steady_state import engaged_mask, steady_state
+from discforce.dem.runner import RunFolder, RunState, StageRunner, ResumeError, threads_for
+from discforce.dem.post.steady_state import engaged_mask, steady_state
 from discforce.errors import ConfigError
-from discforce.io.config import load_toml
+from discforce.config.schema import load_toml
 from discforce.io.tables import ForceLog, read_forces
 from discforce.io.vtk import PvdSeries, write_particles_vtp, write_surface_vtp
 
@@ -552,7 +552,7 @@ def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None 
 
     ``rotation`` ("prescribed" | "free") overrides the config's mode; ``bed`` uses a saved bed instead of
     the config's inline bed or bed_file. Both are kept in run.json, so a resume applies them again."""
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.dem.runner import checkpoint_interval
 
     src = Path(config_file)
     if not src.is_file():
@@ -581,7 +581,7 @@ def _validate_only(src: Path, overrides: Mapping[str, Any], base_dir: str) -> No
 
 def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: float | None = None) -> dict[str, Any]:
     """Continue a disc-run folder from its last checkpoint (or from the start if it has none)."""
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.dem.runner import checkpoint_interval
 
     cfg = load_run_config(folder)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
@@ -599,7 +599,7 @@ def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: floa
 
 def resume(path: str | Path, *, show: bool = True) -> dict[str, Any]:
     """``discforce dem resume DIR``: continue a bed or disc-run folder; returns the summary or bed report."""
-    from discforce.dem.bed import resume_bed
+    from discforce.dem.scenarios.bed import resume_bed
 
     folder = RunFolder(path)
     info = folder.info()

@@ -2,7 +2,7 @@
 
 Each scenario is one validated object (:class:`BedConfig`, :class:`DiscRunConfig`,
 :class:`ReposeConfig`); :func:`load_scenario` reads a TOML file and picks the class from its
-``kind = "bed" | "disc-run" | "repose"``. Rules of :mod:`discforce.io.config` apply: unknown keys are
+``kind = "bed" | "disc-run" | "repose"``. Rules of :mod:`discforce.config.schema` apply: unknown keys are
 rejected, quantities take a unit string ("67 mm", "2 km/h", "1e-5 s") or a bare SI number, angles a
 bare number in degrees, and a bad value is a :class:`~discforce.errors.ConfigError` naming the field.
 
@@ -26,12 +26,12 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, Field, field_validator, model_validator
 
-from discforce.blade import Disc
+from discforce.config.disc import Disc
 from discforce.data import table4_rpm
-from discforce.dem import heap_angle as _heap
-from discforce.dem import steady_state as _steady
+from discforce.dem.post import heap_angle as _heap
+from discforce.dem.post import steady_state as _steady
 from discforce.errors import ConfigError
-from discforce.io.config import (
+from discforce.config.schema import (
     Angle,
     Density,
     Length,
@@ -371,7 +371,7 @@ Rotation = Annotated[Union[PrescribedRotation, FreeRotation], Field(discriminato
 
 
 class SteadyCriteria(Model):
-    """The steady-state criterion of :mod:`discforce.dem.steady_state` (its defaults)."""
+    """The steady-state criterion of :mod:`discforce.dem.post.steady_state` (its defaults)."""
 
     n_blocks: Count(3) = _param(_steady.DEFAULT_N_BLOCKS, "Blocks over the engaged record.",
                                 "choice, steady_state")
@@ -387,7 +387,7 @@ class SteadyCriteria(Model):
         "choice: covers tilt and the soil pushed ahead, about 2.5 particle diameters of the default bed")
 
     def criteria(self) -> dict[str, float | int]:
-        """Keywords for :func:`discforce.dem.steady_state.steady_state` (``margin`` included)."""
+        """Keywords for :func:`discforce.dem.post.steady_state.steady_state` (``margin`` included)."""
         return self.model_dump()
 
 
@@ -523,7 +523,7 @@ def disc_axle_inertia(disc: Disc, density: float) -> float:
 
 
 class HeapFit(Model):
-    """The heap-angle measure of :mod:`discforce.dem.heap_angle` (its defaults)."""
+    """The heap-angle measure of :mod:`discforce.dem.post.heap_angle` (its defaults)."""
 
     n_sectors: Count(1) = _param(_heap.DEFAULT_N_SECTORS, "Azimuthal sectors.", "choice, heap_angle")
     r_min_fraction: Number(0.0, 1.0, hi_open=True) = _param(
@@ -558,7 +558,7 @@ class ReposeConfig(Model):
     from surface roughness to about 0.7 deg, and 8 sectors x 4 fills bring the standard error of the
     mean to 0.12 deg (sectors independent) to 0.35 deg (sectors fully correlated within a fill), below
     the steps being calibrated, for about 42,000 particles in the pipe. These are estimates: measure the
-    spread (:func:`~discforce.dem.heap_angle.repose_summary`) and add fills where it is larger.
+    spread (:func:`~discforce.dem.post.heap_angle.repose_summary`) and add fills where it is larger.
     """
 
     kind: Literal["repose"] = "repose"
@@ -629,7 +629,7 @@ class ReposeConfig(Model):
         return 0.5 * self.tray_diameter
 
     def heap_angle_kwargs(self) -> dict[str, float | int]:
-        """Keywords for :func:`discforce.dem.heap_angle.heap_angle` on this tray."""
+        """Keywords for :func:`discforce.dem.post.heap_angle.heap_angle` on this tray."""
         r = self.tray_radius
         return {"tray_radius": r, "n_sectors": self.fit.n_sectors, "r_min": self.fit.r_min_fraction * r,
                 "r_max": self.fit.r_max_fraction * r, "min_points": self.fit.min_points}

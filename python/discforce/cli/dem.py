@@ -1,10 +1,10 @@
-"""``discforce dem``: the DEM scenarios on the command line (registered on import by :mod:`discforce.cli`).
+"""``discforce dem``: the DEM scenarios on the command line.
 
 * ``discforce dem bed CONFIG [--out DIR]``: prepare a soil-bin bed (kind = "bed"); DIR gets bed.bin and
   bed.json, which a disc run uses through ``bed_file = "DIR"`` or ``--bed DIR``.
 * ``discforce dem run CONFIG [--rotation prescribed|free] [--bed DIR] [--out DIR] [--json]``: a disc run
   (kind = "disc-run"); DIR gets forces.csv, snapshots/, furrow.csv and summary.json
-  (:mod:`discforce.dem.disc_run`, folder layout in :mod:`discforce.dem.run_state`).
+  (:mod:`discforce.dem.scenarios.disc_run`, folder layout in :mod:`discforce.dem.runner`).
 * ``discforce dem resume DIR``: continue a bed or a run from its last checkpoint, exactly.
 
 Exit codes: 0 done; 1 an engine error (one line naming the particle and step; the last checkpoint is
@@ -23,10 +23,9 @@ from typing import Any, Optional
 
 import typer
 
-from discforce.cli import app
+from discforce.cli._common import Commands, default_out as _default_out, show_progress as _show
 
-dem_app = typer.Typer(no_args_is_help=True, help="DEM scenarios: soil-bin bed, disc run, resume, angle of repose.")
-app.add_typer(dem_app, name="dem")
+commands = Commands()
 
 
 def _err(message: str) -> None:
@@ -36,7 +35,7 @@ def _err(message: str) -> None:
 def _guard(fn, folder: Path):
     """Run ``fn()`` mapping the engine's errors, interrupts and config errors to one line and an exit code."""
     from discforce.dem.engine import DemError, InvalidInputError, Interrupted
-    from discforce.dem.run_state import ResumeError
+    from discforce.dem.runner import ResumeError
     from discforce.errors import ConfigError, DiscforceError
 
     try:
@@ -58,14 +57,6 @@ def _guard(fn, folder: Path):
     except DiscforceError as exc:
         _err(f"error: {exc}")
         raise typer.Exit(code=1)
-
-
-def _show(json_out: bool) -> bool:
-    return (not json_out) and sys.stdout.isatty()
-
-
-def _default_out(config: Path) -> Path:
-    return Path("dem-runs") / config.stem
 
 
 def _print_bed(report: dict[str, Any], folder: Path, wall: float) -> None:
@@ -95,7 +86,7 @@ def _print_summary(s: dict[str, Any], folder: Path, wall: float | None) -> None:
                f"{1e3 * s['throw']['mean_dy_m']:.1f} mm" + (f"; wall {wall:.1f} s" if wall is not None else ""))
 
 
-@dem_app.command("bed")
+@commands("bed")
 def bed_cmd(
     config: Path = typer.Argument(..., help="A bed scenario TOML (kind = \"bed\")."),
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
@@ -103,7 +94,7 @@ def bed_cmd(
     json_out: bool = typer.Option(False, "--json", help="Print the bed report as JSON."),
 ) -> None:
     """Prepare a soil-bin bed: fill, settle, compact, release, relax; save bed.bin and bed.json."""
-    from discforce.dem.bed import start_bed
+    from discforce.dem.scenarios.bed import start_bed
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
@@ -114,7 +105,7 @@ def bed_cmd(
         _print_bed(bed.report, folder, time.perf_counter() - t0)
 
 
-@dem_app.command("run")
+@commands("run")
 def run_cmd(
     config: Path = typer.Argument(..., help="A disc-run scenario TOML (kind = \"disc-run\")."),
     rotation: Optional[str] = typer.Option(None, "--rotation", help="prescribed (Table 4 rpm or rotation.rpm) "
@@ -126,7 +117,7 @@ def run_cmd(
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
 ) -> None:
     """Tow a disc through a bed; log forces, snapshots; write the steady-state summary."""
-    from discforce.dem.disc_run import start_run
+    from discforce.dem.scenarios.disc_run import start_run
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
@@ -138,13 +129,13 @@ def run_cmd(
         _print_summary(s, folder, time.perf_counter() - t0)
 
 
-@dem_app.command("resume")
+@commands("resume")
 def resume_cmd(
     folder: Path = typer.Argument(..., help="A run folder of 'discforce dem bed' or 'discforce dem run'."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary (or bed report) as JSON."),
 ) -> None:
     """Continue a bed or a disc run from its last checkpoint; the result is the same as without the stop."""
-    from discforce.dem.disc_run import resume
+    from discforce.dem.scenarios.disc_run import resume
 
     t0 = time.perf_counter()
     res = _guard(lambda: resume(folder, show=_show(json_out)), folder)
@@ -154,10 +145,3 @@ def resume_cmd(
         _print_summary(res, folder, time.perf_counter() - t0)
     else:
         _print_bed(res, folder, time.perf_counter() - t0)
-
-
-try:  # the angle-of-repose commands live beside their scenario
-    from discforce.dem import repose_commands  # noqa: F401,E402
-except ModuleNotFoundError as exc:
-    if exc.name != "discforce.dem.repose_commands":
-        raise

@@ -1,5 +1,4 @@
-"""Command-line entries ``discforce dem repose`` and ``discforce dem calibrate-repose`` (registered on
-import, on the ``dem`` sub-app of :mod:`discforce.dem.commands`)."""
+"""Command-line entries ``discforce dem repose`` and ``discforce dem calibrate-repose``."""
 
 from __future__ import annotations
 
@@ -13,28 +12,21 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from discforce.dem.commands import dem_app
+from discforce.cli._common import Commands, console as _console, num as _num
 from discforce.errors import ConfigError
 
+commands = Commands()
 PRESETS = ("quick", "paper")
-
-
-def _console(err: bool = False) -> Console:
-    return Console(stderr=err, highlight=False, soft_wrap=True)
-
-
-def _num(x: float, fmt: str = ".2f") -> str:
-    return format(x, fmt) if isinstance(x, (int, float)) and math.isfinite(x) else "-"
 
 
 def load_repose_config(config: Optional[Path], preset: str, *, e: Optional[float] = None,
                        mu_r: Optional[float] = None, fills: Optional[int] = None, radius: Optional[str] = None,
                        seed: Optional[int] = None, threads: Optional[int] = None) -> Any:
     """The repose config of the command line: --config FILE, else the preset (quick: the module
-    :mod:`discforce.dem.repose`'s QUICK; paper: the ReposeConfig defaults), then the overrides."""
+    :mod:`discforce.dem.scenarios.repose`'s QUICK; paper: the ReposeConfig defaults), then the overrides."""
     from discforce.calibrate.repose_search import set_params
-    from discforce.dem.config import ReposeConfig, load_scenario, scenario_from_dict
-    from discforce.dem.repose import quick_config
+    from discforce.config.dem import ReposeConfig, load_scenario, scenario_from_dict
+    from discforce.dem.scenarios.repose import quick_config
 
     if config is not None:
         cfg = load_scenario(config)
@@ -67,7 +59,7 @@ def load_repose_config(config: Optional[Path], preset: str, *, e: Optional[float
 
 
 def _replace_top(cfg: Any, option: str, name: str, value: Any) -> Any:
-    from discforce.io.config import SI
+    from discforce.config.schema import SI
 
     data = {k: (SI(v) if isinstance(v, float) else v) for k in type(cfg).model_fields for v in [getattr(cfg, k)]}
     data[name] = value
@@ -80,7 +72,7 @@ def _replace_top(cfg: Any, option: str, name: str, value: Any) -> Any:
         raise ConfigError(option, value, err["msg"].removeprefix("Value error, ")) from None
 
 
-@dem_app.command("repose")
+@commands("repose")
 def repose_command(
     e: Optional[float] = typer.Option(None, "--e", help="Soil-soil restitution e (contact.soil_soil.restitution)."),
     mu_r: Optional[float] = typer.Option(None, "--mu-r", help="Soil-soil rolling friction mu_r "
@@ -98,7 +90,7 @@ def repose_command(
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Angle of repose (paper section 2.3): pipe lifted off a tray, heap angle over sectors and fills."""
-    from discforce.dem.repose import run_repose
+    from discforce.dem.scenarios.repose import run_repose
 
     cfg = load_repose_config(config, preset, e=e, mu_r=mu_r, fills=fills, radius=radius, seed=seed,
                              threads=threads)
@@ -173,7 +165,7 @@ class _RowPrinter:
         self.first = False
 
 
-@dem_app.command("calibrate-repose")
+@commands("calibrate-repose")
 def calibrate_repose_command(
     target: Optional[float] = typer.Option(None, "--target", help="Target angle (deg); default the config's "
                                            "target_angle (29, measured, paper section 2.3)."),

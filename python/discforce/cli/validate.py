@@ -8,53 +8,16 @@ from pathlib import Path
 from typing import List, Optional
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
-from discforce.cli import app
+from discforce.cli._common import Commands, console as _console
+from discforce.validate.comparison import analytical_model, options_from, soil_from
 from discforce.errors import ConfigError
 from discforce.validate.measured import COMPONENTS
 
-_DEM_HINT = ("DEM predictions need DEM run folders (each with summary.json), given with --dem-runs DIR; a run "
-             "folder is made by `discforce dem run CONFIG --out DIR`. DEM skipped.")
+commands = Commands()
 
-
-def _console(err: bool = False) -> Console:
-    return Console(stderr=err, highlight=False, soft_wrap=True)
-
-
-def _soil(name: str | None):
-    from discforce.validate.predictions import default_soil
-
-    if name is None:
-        return default_soil()
-    try:
-        from discforce.analytical.presets import soil_preset  # type: ignore[import-not-found]
-    except ImportError:
-        raise ConfigError("--soil", name, "soil presets are not available in this installation") from None
-    return soil_preset(name)
-
-
-def _options(factors: str | None, mode: str | None):
-    if factors is None and mode is None:
-        return None
-    from discforce.analytical.inputs import Options
-    from discforce.io.config import validate
-
-    data = {k: v for k, v in (("factors", factors), ("mode", mode)) if v is not None}
-    return validate(Options, data, where="options")
-
-
-def _model():
-    from discforce.validate.predictions import get_predict
-
-    model = get_predict()
-    if model is None:
-        raise ConfigError("--models", "analytical", "the semi-analytical model is not available in this installation")
-    return model
-
-
-@app.command("validate")
+@commands("validate")
 def validate_command(
     measured: Optional[Path] = typer.Option(None, "--measured", help="CSV of measured forces "
                                             "(columns: sweep_deg, tilt_deg, depth_m, speed_m_s, [rpm], draught_N, "
@@ -76,78 +39,12 @@ def validate_command(
                                      "(0: predictions at the measured rows only)."),
 ) -> None:
     """Compare model predictions with measured forces: report.html, metrics.json and figures in --out."""
-    from discforce.validate.asabe import d497_draught
-    from discforce.validate.facts import check_facts, model_table
-    from discforce.validate.measured import load_measured
-    from discforce.validate.predictions import analytical_predictions, dem_predictions
-    from discforce.validate.report import NO_MEASUREMENTS, write_report
-    from discforce.validate.synthetic import synthetic_measured
+    from discforce.validate.comparison import compare
 
-    wanted = [m.strip().lower() for m in models.split(",") if m.strip()]
-    for m in wanted:
-        if m not in ("analytical", "dem"):
-            raise ConfigError("--models", m, "allowed: analytical, dem")
-    if dem_runs and "dem" not in wanted:
-        wanted.append("dem")
-    if synthetic and measured is not None:
-        raise ConfigError("--synthetic", "with --measured", "give either a measured file or --synthetic, not both")
-    if curve_points < 0 or curve_points == 1:
-        raise ConfigError("--curve-points", curve_points, "0 or at least 2")
     err = _console(err=True)
-    notes: list[str] = []
-
-    soil_obj = _soil(soil) if ("analytical" in wanted or synthetic) else None
-    options = _options(factors, mode)
-    data = None
-    if measured is not None:
-        data = load_measured(measured)
-    elif synthetic:
-        model = _model()
-        data = synthetic_measured(model, soil_obj, None, options, noise_pct=noise_pct, seed=seed,
-                                  model_name="discforce semi-analytical model")
-        out.mkdir(parents=True, exist_ok=True)
-        path = data.to_csv(out / "synthetic_measured.csv")
-        data.source = str(path)
-        err.print(f"SYNTHETIC data (model + {noise_pct:g} % noise, not measurements) written to {path}")
-    else:
-        err.print(NO_MEASUREMENTS)
-
-    predictions = []
-    tables, rpm_tables = {}, {}
-    if "analytical" in wanted:
-        model = _model()
-        p = analytical_predictions(data, model, soil_obj, None, options, curve_points=curve_points)
-        predictions.append(p)
-        tables["analytical"] = p.paper
-        # a setting whose rotation cannot be predicted is left out of the table with its reason
-        rpm_tables["analytical"] = model_table(model, soil=soil_obj, options=options, predict_rotation=True)
-        notes.append(f"Analytical soil: {_soil_text(soil_obj)}; options: {options or 'defaults'}.")
-    if "dem" in wanted:
-        if not dem_runs:
-            err.print(_DEM_HINT)
-            notes.append(_DEM_HINT)
-        else:
-            p = dem_predictions(data, list(dem_runs))
-            predictions.append(p)
-            tables["dem"] = p.paper
-            rpm_tables["dem"] = {k: v for k, v in p.paper.items() if math.isfinite(v.get("rpm", math.nan))}
-    if data is not None:
-        speed = float(data.speed_m_s.mean())
-    else:
-        from discforce.validate.facts import paper_operation_kwargs
-
-        speed = paper_operation_kwargs()["speed"]
-    baseline = d497_draught(speed)
-
-    from discforce.validate.report import compute_metrics
-
-    met = compute_metrics(data, predictions, baseline) if data is not None else {}
-    r2_computed = {m: {"r2": v["pooled"].r2, "r2_pearson": v["pooled"].r2_pearson}
-                   for m, v in met.items() if m in ("analytical", "dem") and v["pooled"].n > 0}
-    facts = check_facts(tables, rpm_tables, r2_computed)
-    result = write_report(out, data, predictions, facts, baseline, notes=notes,
-                          title="discforce validation" + (" (SYNTHETIC data)" if data is not None and data.synthetic
-                                                          else ""))
+    result, baseline, data = compare(measured=measured, models=models, dem_runs=dem_runs, out=out,
+                                     synthetic=synthetic, noise_pct=noise_pct, seed=seed, soil=soil,
+                                     factors=factors, mode=mode, curve_points=curve_points, log=err.print)
     if json_out:
         typer.echo(json.dumps({"report": str(result.html), "metrics_json": str(result.metrics_json),
                                "metrics": json.loads(result.metrics_json.read_text())}, indent=2))
@@ -173,20 +70,6 @@ def _num(x: float, digits: int) -> str:
     return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}f}"
 
 
-def _soil_text(soil) -> str:
-    if soil is None:
-        return "none"
-    parts = []
-    for k, v in soil.model_dump().items():
-        if k in ("phi", "delta"):
-            parts.append(f"{k} = {math.degrees(v):.3g} deg")
-        elif k in ("cohesion", "adhesion", "surcharge"):
-            parts.append(f"{k} = {v / 1e3:.4g} kPa")
-        else:
-            parts.append(f"{k} = {v:.6g}")
-    return ", ".join(parts)
-
-
 def _parse_bounds(items: list[str] | None) -> dict:
     """``name=lo:hi`` items (``c=0:30 kPa`` units after each number or once at the end) -> {name: (lo, hi)}."""
     out = {}
@@ -209,7 +92,7 @@ def _bare(x: str):
         return x
 
 
-@app.command("fit-soil")
+@commands("fit-soil")
 def fit_soil_command(
     measured: Path = typer.Option(..., "--measured", help="CSV of measured forces (see `discforce validate`)."),
     params: str = typer.Option("c,c_a,phi,delta", "--params", help="Comma list of c, c_a, phi, delta."),
@@ -233,9 +116,9 @@ def fit_soil_command(
     if starts < 1:
         raise ConfigError("--starts", starts, "at least 1")
     data = load_measured(measured)
-    model = _model()
+    model = analytical_model()
     fit = fit_soil(data, params=params, bounds=_parse_bounds(bound), holdout=holdout, folds=folds, model=model,
-                   base_soil=_soil(soil), options=_options(factors, mode), weights=weights, seed=seed, starts=starts)
+                   base_soil=soil_from(soil), options=options_from(factors, mode), weights=weights, seed=seed, starts=starts)
     if json_out:
         typer.echo(json.dumps({"measured": str(measured), "synthetic": data.synthetic, **fit.to_dict()}, indent=2))
         return

@@ -1,11 +1,11 @@
 """The soil bin bed: fill, settle, compact, hold, release, relax, measure and save (DEM spec, scenario 1).
 
 The bin spans 0 <= x <= L (travel), 0 <= y <= W, floor z = -D; the prepared surface is meant to be
-z = 0 (:class:`~discforce.dem.config.BedConfig`). One bed serves many disc runs: it is saved as the
+z = 0 (:class:`~discforce.config.dem.BedConfig`). One bed serves many disc runs: it is saved as the
 engine's checkpoint (``bed.bin``) and a small ``bed.json`` (the bed's config, the bin layout that
 rebuilds its bodies, and the report), and :meth:`Bed.world` loads it.
 
-Stages (times, speeds: :class:`~discforce.dem.config.BedStages`)
+Stages (times, speeds: :class:`~discforce.config.dem.BedStages`)
 -------------------------------------------------------------------
 * **Fill.** Radii are drawn from the PSD (:func:`sample_radii`, a seeded :class:`numpy.random.Generator`)
   until their mass reaches ``bulk_density x bin volume``, the mass that fills the bin to z = 0 at the
@@ -69,11 +69,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from discforce.dem.config import BedConfig
+from discforce.config.dem import BedConfig
 from discforce.dem.engine import GRAVITY, SOIL, STEEL, Shape, World, materials_and_pairs, rms_speed
-from discforce.dem.run_state import RunFolder, RunState, StageRunner, threads_for
+from discforce.dem.runner import RunFolder, RunState, StageRunner, threads_for
 from discforce.errors import ConfigError, DiscforceError
-from discforce.io.config import G, validate
+from discforce.config.schema import G, validate
 
 __all__ = [
     "Bed", "BedLayout", "BedError", "sample_radii", "random_positions", "surface_tops", "surface_height",
@@ -592,8 +592,8 @@ def finish_bed(runner: StageRunner, cfg: BedConfig, layout: BedLayout, save_to: 
 
 
 def load_bed_config(folder: RunFolder) -> BedConfig:
-    from discforce.dem.config import scenario_from_dict
-    from discforce.io.config import load_toml
+    from discforce.config.dem import scenario_from_dict
+    from discforce.config.schema import load_toml
 
     info = folder.info()
     cfg = scenario_from_dict(load_toml(folder.config), base_dir=info.get("base_dir"))
@@ -607,8 +607,8 @@ def start_bed(config_file: str | Path, out: str | Path, *, overwrite: bool = Fal
     """``discforce dem bed``: prepare the bed of a bed scenario in the run folder ``out`` (bed.bin, bed.json).
 
     Checkpoints every ``checkpoint_every_s`` of wall time ($DISCFORCE_CHECKPOINT_WALL_S overrides)."""
-    from discforce.dem.config import load_scenario
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.config.dem import load_scenario
+    from discforce.dem.runner import checkpoint_interval
 
     checkpoint_every_s = checkpoint_interval(checkpoint_every_s)
     cfg = load_scenario(config_file)
@@ -624,7 +624,7 @@ def start_bed(config_file: str | Path, out: str | Path, *, overwrite: bool = Fal
 
 def resume_bed(folder: RunFolder, *, show: bool = True, checkpoint_every_s: float = 120.0) -> Bed:
     """Continue a bed folder from its last checkpoint (or start it again if it has none)."""
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.dem.runner import checkpoint_interval
 
     checkpoint_every_s = checkpoint_interval(checkpoint_every_s)
     cfg = load_bed_config(folder)

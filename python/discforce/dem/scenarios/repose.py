@@ -1,7 +1,7 @@
 """The angle-of-repose test in DEM (DEM spec, scenario 3; Khosravani et al. 2023, section 2.3, Table 3).
 
 :func:`run_repose` runs ``cfg.n_fills`` random fills of one parameter set and fits each heap with
-:func:`~discforce.dem.heap_angle.heap_angle`; :class:`ReposeResult` holds the per-fill angles and their
+:func:`~discforce.dem.post.heap_angle.heap_angle`; :class:`ReposeResult` holds the per-fill angles and their
 summary (mean, spread over sectors, spread over fills, standard error).
 
 The rig (frame: z up, tray axis at x = y = 0)
@@ -37,7 +37,7 @@ The stages of one fill
 3. **Lift** the pipe at ``lift_speed`` (+z, prescribed) by ``lift_height``, then hold it there.
 4. **Heap**: once the lift is done, until the rms speed of the heap particles is below ``rest_speed``,
    or ``heap_time_max`` after the lift started.
-5. **Fit**: :func:`~discforce.dem.heap_angle.heap_angle` with ``cfg.heap_angle_kwargs()`` on the heap
+5. **Fit**: :func:`~discforce.dem.post.heap_angle.heap_angle` with ``cfg.heap_angle_kwargs()`` on the heap
    particles (above the tray top, below the lifted pipe's bottom rim: any particle still held by the
    pipe is left out and counted).
 
@@ -77,9 +77,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from discforce.dem.config import ReposeConfig, Soil, SoilSoil, SoilSteel, psd_mean_volume
+from discforce.config.dem import ReposeConfig, Soil, SoilSoil, SoilSteel, psd_mean_volume
 from discforce.dem.engine import SOIL, STEEL, Shape, World, build_world
-from discforce.dem.heap_angle import HeapAngle, ReposeSummary, heap_angle, repose_summary
+from discforce.dem.post.heap_angle import HeapAngle, ReposeSummary, heap_angle, repose_summary
 
 __all__ = [
     "FillResult", "ReposeResult", "Rig", "run_repose", "run_fill", "build_rig", "fill_positions",
@@ -111,7 +111,7 @@ QUICK: dict[str, Any] = {
 
 def quick_config(**changes: Any) -> ReposeConfig:
     """:data:`QUICK` as a :class:`ReposeConfig`, with top-level ``changes`` (validated)."""
-    from discforce.dem.config import scenario_from_dict
+    from discforce.config.dem import scenario_from_dict
 
     data = {**QUICK, **changes}
     return scenario_from_dict(data)  # type: ignore[return-value]
@@ -164,7 +164,7 @@ class FillResult:
 
 @dataclass(frozen=True)
 class ReposeResult:
-    """All fills of one parameter set and their summary (:class:`~discforce.dem.heap_angle.ReposeSummary`)."""
+    """All fills of one parameter set and their summary (:class:`~discforce.dem.post.heap_angle.ReposeSummary`)."""
 
     fills: tuple[FillResult, ...]
     summary: ReposeSummary

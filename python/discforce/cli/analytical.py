@@ -1,0 +1,113 @@
+"""Commands of the semi-analytical model: ``factors`` and ``predict``."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from discforce.cli._common import Commands, echo_json, print_pairs
+from discforce.errors import ConfigError
+
+
+commands = Commands()
+
+
+@commands()
+def factors(
+    phi: str = typer.Option(..., help="internal friction angle phi (deg), 0 < phi < 50"),
+    delta: str = typer.Option(..., help="soil-metal friction angle delta (deg), 0 <= delta <= phi"),
+    rake: str = typer.Option("90", help="rake angle alpha of the blade from the horizontal (deg)"),
+    method: str = typer.Option("curved", help="curved (stress characteristics) or planar (McKyes-Ali)"),
+    minimise: str = typer.Option("N_gamma", help="planar: rupture angle minimising N_gamma (McKyes-Ali) or 'total'"),
+    json_out: bool = typer.Option(False, "--json", help="print JSON"),
+):
+    """Passive failure factors N_gamma, N_c, N_ca, N_q, N_a of a wide blade."""
+    from discforce.analytical.passive_failure import factors as compute
+    from discforce.config.schema import Angle, Model
+
+    class _Args(Model):
+        phi: Angle(0.0, 50.0, lo_open=True, hi_open=True)
+        delta: Angle(0.0, 50.0, hi_open=True)
+        rake: Angle(0.0, 180.0, lo_open=True, hi_open=True)
+
+    from discforce.config.schema import validate
+
+    a = validate(_Args, {"phi": phi, "delta": delta, "rake": rake})
+    if method not in ("curved", "planar"):
+        raise ConfigError("method", method, "allowed: curved, planar")
+    if a.delta > a.phi:
+        raise ConfigError("delta", delta, f"allowed range 0 <= delta <= phi = {math.degrees(a.phi):g} deg")
+    if minimise not in ("N_gamma", "total"):
+        raise ConfigError("minimise", minimise, "allowed: N_gamma, total")
+    f = compute(a.phi, a.delta, a.rake, method=method, minimise=minimise)
+    out = {"N_gamma": f.N_gamma, "N_c": f.N_c, "N_ca": f.N_ca, "N_q": f.N_q, "N_a": f.N_a,
+           "rupture_angle_deg": math.degrees(f.rupture_angle), "m": f.m, "method": f.method}
+    if json_out:
+        echo_json(out)
+        return
+    print_pairs(f"{method} factors, phi={math.degrees(a.phi):g} deg, delta={math.degrees(a.delta):g} deg, "
+                 f"rake={math.degrees(a.rake):g} deg",
+                 [(k, f"{v:.4f}" if isinstance(v, float) else str(v)) for k, v in out.items()])
+
+
+def _operation(sweep, tilt, depth, speed, rpm):
+    from discforce.analytical.inputs import Operation
+    from discforce.config.schema import validate
+
+    data = {"sweep": sweep, "tilt": tilt, "depth": depth, "speed": speed}
+    if rpm is not None:
+        if rpm.strip().lower() == "predict":
+            data["predict_rotation"] = True
+        else:
+            data["rpm"] = rpm
+    return validate(Operation, data)
+
+
+def options_from(mode, factors_method, **extra):
+    from discforce.analytical.inputs import Options
+    from discforce.config.schema import validate
+
+    return validate(Options, {"mode": mode, "factors": factors_method,
+                              **{k: v for k, v in extra.items() if v is not None}})
+
+
+@commands()
+def predict(
+    sweep: str = typer.Option("26", help="sweep angle beta (deg), 0 < beta <= 90"),
+    tilt: str = typer.Option("0", help="tilt angle alpha_t (deg), -20 <= alpha_t <= 40"),
+    depth: str = typer.Option("67 mm", help="working depth (e.g. '67 mm' or 0.067)"),
+    speed: str = typer.Option("2 km/h", help="forward speed (e.g. '2 km/h' or 0.556)"),
+    rpm: Optional[str] = typer.Option(None, help="disc speed in rpm, or 'predict' (torque balance)"),
+    soil: str = typer.Option("sandy-loam-ttt", help="soil preset name or TOML file"),
+    mode: str = typer.Option("paper", help="friction direction: paper (eqs. 9-18) or vector"),
+    factors_method: str = typer.Option("curved", "--factors", help="curved or planar"),
+    active_ratio: Optional[str] = typer.Option(None, help="measured L_a/L (0.5..1)"),
+    bearing_torque: Optional[str] = typer.Option(None, help="bearing torque for rpm prediction (N m)"),
+    scrubbing: bool = typer.Option(False, help="add the back-face scrubbing term"),
+    json_out: bool = typer.Option(False, "--json", help="print JSON"),
+):
+    """Draught, vertical and side force on the disc for one setting."""
+    from discforce.analytical.model import predict as run
+    from discforce.analytical.presets import soil_preset
+
+    op = _operation(sweep, tilt, depth, speed, rpm)
+    opts = options_from(mode, factors_method, active_ratio=active_ratio, bearing_torque=bearing_torque,
+                    scrubbing=scrubbing)
+    p = run(op, soil_preset(soil), None, opts)
+    keys = ["draught_N", "vertical_N", "side_N", "resultant_N", "rpm", "chord_m", "active_length_m",
+            "b_z_m", "a_x_m", "delta_x_deg", "delta_z_deg"]
+    d = p.to_dict()
+    out = {k: d[k] for k in keys} | {"rpm_source": p.rpm_source, "active_rule": p.active_rule,
+                                     "factors": p.factors, "inputs": p.inputs}
+    if json_out:
+        echo_json(out)
+        return
+    print_pairs(f"sweep {op.sweep_deg:g} deg, tilt {op.tilt_deg:g} deg, depth {op.depth * 1000:g} mm, "
+                 f"{op.speed * 3.6:g} km/h ({opts.factors} factors, {opts.mode} mode)",
+                 [(k, f"{d[k]:.4g}") for k in keys] + [("rpm source", p.rpm_source), ("active part", p.active_rule)])
+
+

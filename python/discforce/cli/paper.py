@@ -1,0 +1,94 @@
+"""``discforce paper``: the paper's eight settings, its stated effects and Table 4, beside the models."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from discforce.cli._common import Commands
+from discforce.cli.analytical import options_from
+from discforce.errors import ConfigError
+
+commands = Commands()
+
+
+@commands()
+def paper(
+    out: Path = typer.Option(Path("paper-out"), help="output folder"),
+    mode: str = typer.Option("paper", help="friction direction: paper or vector"),
+    factors_method: str = typer.Option("curved", "--factors", help="curved or planar"),
+    soil: str = typer.Option("sandy-loam-ttt", help="soil preset name or TOML file"),
+    dem_runs: Optional[list[Path]] = typer.Option(None, "--dem-runs", help="DEM run folders (or a folder of "
+                                                  "them) to report beside the analytical model"),
+    dem_quick: bool = typer.Option(False, "--dem-quick", help="run the eight settings at the DEM quick scale "
+                                   "first (examples/paper/quick; minutes each on 2 cores)"),
+):
+    """The paper's eight settings (sweep 6/26/45/90 x tilt 0/20) with Table 4 rpm, and its stated effects.
+
+    Writes analytical.csv, summary.json, forces_vs_sweep.png, and report.html with metrics.json (the
+    paper's facts beside each model; DEM from --dem-runs or --dem-quick)."""
+    from discforce.analytical.paper_report import write_report
+
+    opts = options_from(mode, factors_method)
+    summary = write_report(out, opts, soil)
+    runs = list(dem_runs or [])
+    if dem_quick:
+        runs.append(_run_dem_quick(out / "dem-quick"))
+    _facts_report(out, soil, factors_method, mode, runs)
+    from rich.console import Console
+    from rich.table import Table
+
+    con = Console()
+    t = Table(title="Analytical model at the paper's settings (Table 4 rpm)")
+    for c in ("sweep", "tilt", "rpm", "draught N", "vertical N", "side N"):
+        t.add_column(c, justify="right")
+    for r in summary["rows"]:
+        t.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}", f"{r['rpm']:.2f}", f"{r['draught_N']:.0f}",
+                  f"{r['vertical_N']:.0f}", f"{r['side_N']:.0f}")
+    con.print(t)
+    e = Table(title="The paper's stated effects (section 3) beside the model")
+    for c in ("effect", "stated", "model", "agrees"):
+        e.add_column(c)
+    for r in summary["stated_effects"]:
+        e.add_row(r["effect"], r["stated"], r["model"], "yes" if r["agrees"] else "no")
+    con.print(e)
+    rt = Table(title="Free-rotation rpm predicted by torque balance beside Table 4")
+    for c in ("sweep", "tilt", "Table 4 rpm", "predicted rpm", "difference %"):
+        rt.add_column(c, justify="right")
+    for r in summary["rpm_comparison"]:
+        diff = "" if r["difference_pct"] is None else f"{r['difference_pct']:+.1f}"
+        rt.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}", f"{r['table4_rpm']:.2f}", f"{r['predicted_rpm']:.2f}", diff)
+    con.print(rt)
+    con.print(f"wrote {out}/analytical.csv, {out}/summary.json, {out}/forces_vs_sweep.png, {out}/report.html")
+
+
+def _facts_report(out: Path, soil: str, factors_method: str, mode: str, runs: list[Path]) -> None:
+    """report.html and metrics.json: the paper's facts beside each model (the validation report with
+    no measurements: the paper's measured forces are only in its figures)."""
+    from discforce.validate.comparison import compare
+
+    compare(measured=None, models="analytical,dem" if runs else "analytical", dem_runs=runs or None, out=out,
+            soil=soil, factors=factors_method, mode=mode, curve_points=12)
+
+
+def _run_dem_quick(folder: Path) -> Path:
+    """Run the eight quick-scale DEM settings of examples/paper/quick on one bed, into folder/<setting>.
+
+    A setting whose summary.json exists is kept (an interrupted series resumes where it stopped)."""
+    import discforce
+    from discforce.dem.scenarios.bed import start_bed
+    from discforce.dem.scenarios.disc_run import start_run
+
+    examples = Path(discforce.__file__).resolve().parents[2] / "examples" / "paper" / "quick"
+    if not examples.is_dir():
+        raise ConfigError("--dem-quick", str(examples), "needs the examples/ folder of a source checkout")
+    bed_dir = folder / "bed"
+    if not (bed_dir / "bed.json").is_file():
+        start_bed(examples / "bed.toml", bed_dir, overwrite=True)
+    for cfg in sorted(examples.glob("sweep*-tilt*.toml")):
+        run_dir = folder / cfg.stem
+        if not (run_dir / "summary.json").is_file():
+            start_run(cfg, run_dir, bed=bed_dir, overwrite=True)
+    return folder
