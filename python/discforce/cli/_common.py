@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -59,8 +58,9 @@ def print_pairs(title: str, rows: list[tuple[str, str]]) -> None:
 
 
 def show_progress(json_out: bool) -> bool:
-    """A live progress bar only for a human at a terminal."""
-    return (not json_out) and sys.stdout.isatty()
+    """Progress on stderr: a live bar at a terminal, else a line every half minute (so a batch job's
+    log shows it); stdout stays the result alone."""
+    return True
 
 
 def default_out(config: Path) -> Path:

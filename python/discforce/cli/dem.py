@@ -34,7 +34,8 @@ def _err(message: str) -> None:
 
 def _guard(fn, folder: Path):
     """Run ``fn()`` mapping the engine's errors, interrupts and config errors to one line and an exit code."""
-    from discforce.dem.engine import DemError, InvalidInputError, Interrupted
+    from discforce.dem.engine import DemError, InvalidInputError
+    from discforce.dem.runner import Interrupted
     from discforce.dem.runner import ResumeError
     from discforce.errors import ConfigError, DiscforceError
 

@@ -28,8 +28,8 @@ from pydantic import BaseModel, Field, field_validator, model_validator
 
 from discforce.config.disc import Disc
 from discforce.data import table4_rpm
-from discforce.dem.post import heap_angle as _heap
-from discforce.dem.post import steady_state as _steady
+from discforce.config import constants as _heap
+from discforce.config import constants as _steady
 from discforce.errors import ConfigError
 from discforce.config.schema import (
     Angle,

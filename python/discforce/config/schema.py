@@ -23,7 +23,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 from discforce.errors import ConfigError
 from discforce.config.units import parse_quantity
 
-G = 9.81  # m/s^2, standard gravity (rounded as in the DEM decks of shared/peers)
+from discforce.config.constants import G  # noqa: F401,E402  (re-exported for the schemas)
 
 
 def _bounded(dimension: str, lo: float | None, hi: float | None, lo_open: bool, hi_open: bool,

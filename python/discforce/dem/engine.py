@@ -3,9 +3,7 @@
 ``World`` and ``Shape`` come from the private extension ``discforce._core`` (Rust crate ``dem``);
 this module re-exports them with the engine's named exceptions, and adds what every scenario needs:
 a world built from a :class:`~discforce.config.dem.ContactParams`, the orientation of the disc from its
-sweep and tilt, and :class:`Stepper`, which advances a world in chunks with a progress bar (ETA and
-particle-steps/s), writes a checkpoint every few minutes of wall time and on Ctrl-C, and never lets
-wall time change the physics (so an interrupted and resumed run gives the same numbers).
+sweep and tilt. Stepping, progress and checkpoints are :class:`discforce.dem.runner.Runner`'s.
 
 Material ids: 0 soil, 1 steel.
 """
@@ -13,9 +11,6 @@ Material ids: 0 soil, 1 steel.
 from __future__ import annotations
 
 import math
-import time
-from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -31,10 +26,9 @@ from discforce._core import (  # noqa: F401  (re-exported)
     World,
     engine_version,
 )
+from discforce.config.constants import GRAVITY, SOIL, STEEL  # noqa: F401  (re-exported)
 from discforce.config.dem import ContactParams
 
-SOIL, STEEL = 0, 1
-GRAVITY = (0.0, 0.0, -9.81)  # m/s^2, as in the peer decks (shared/peers)
 
 
 def materials_and_pairs(contact: ContactParams) -> tuple[list[dict], list[tuple[int, int, dict]]]:
@@ -94,74 +88,6 @@ def disc_frame(sweep: float, tilt: float) -> np.ndarray:
     t = np.array([cb, -sb, 0.0])
     n = np.array([sb * ct, cb * ct, st])
     return np.column_stack([t, np.cross(n, t), n])
-
-
-@dataclass
-class StepperStats:
-    steps: int = 0
-    wall_s: float = 0.0
-
-    @property
-    def rate(self) -> float:
-        return self.steps / self.wall_s if self.wall_s > 0 else 0.0
-
-
-class Interrupted(Exception):
-    """Ctrl-C during a run: a checkpoint was written; the message says how to resume."""
-
-
-class Stepper:
-    """Advance a world in chunks, with a progress bar, wall-clock checkpoints and Ctrl-C handling.
-
-    ``save()`` is the caller's checkpoint (world and its own state); it is called every
-    ``checkpoint_every_s`` of wall time (between chunks, so always at a chunk boundary) and on Ctrl-C.
-    """
-
-    def __init__(self, world: World, save: Callable[[], None] | None = None, checkpoint_every_s: float = 120.0,
-                 show: bool = True, resume_hint: str = ""):
-        self.world = world
-        self.save = save
-        self.every = checkpoint_every_s
-        self.show = show
-        self.hint = resume_hint
-        self.stats = StepperStats()
-
-    def run(self, n_steps: int, chunk: int, on_chunk: Callable[[], bool | None] | None = None,
-            label: str = "running") -> int:
-        """Step ``n_steps`` in chunks of ``chunk``; after each chunk call ``on_chunk()`` (return True to
-        stop early). Returns the steps done."""
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
-        done = 0
-        last_save = time.monotonic()
-        n_part = max(self.world.n_particles, 1)
-        progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>5.1f}%"),
-                            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-                            TextColumn("{task.fields[rate]}"), disable=not self.show, transient=False)
-        with progress:
-            task = progress.add_task(label, total=n_steps, rate="")
-            try:
-                while done < n_steps:
-                    k = min(chunk, n_steps - done)
-                    t0 = time.perf_counter()
-                    self.world.step(k)
-                    dt = time.perf_counter() - t0
-                    self.stats.steps += k
-                    self.stats.wall_s += dt
-                    done += k
-                    rate = n_part * k / dt if dt > 0 else 0.0
-                    progress.update(task, advance=k, rate=f"{rate / 1e6:.2f} M particle-steps/s")
-                    stop = on_chunk() if on_chunk else None
-                    if self.save and time.monotonic() - last_save > self.every:
-                        self.save()
-                        last_save = time.monotonic()
-                    if stop:
-                        break
-            except KeyboardInterrupt:
-                if self.save:
-                    self.save()
-                raise Interrupted(f"interrupted at t = {self.world.time:.6g} s; checkpoint written. {self.hint}") from None
-        return done
 
 
 def rms_speed(world: World) -> float:

@@ -1,4 +1,9 @@
-"""Run folders: layout, checkpoints with the Python side's state, and resuming a run exactly.
+"""The one runner of every DEM scenario: stages, run folders, checkpoints, progress, exact resume.
+
+Every scenario (bed, disc run, angle of repose, ...) advances its world through :class:`Runner`, which
+steps in chunks, calls the scenario at each chunk boundary, shows a progress bar with the ETA and the
+particle-steps per second (or writes progress lines when its output is not a terminal), and, for a run
+with a folder, writes checkpoints every few minutes of wall time and on Ctrl-C or SIGTERM.
 
 A run folder (``discforce dem bed`` or ``discforce dem run``) holds::
 
@@ -34,21 +39,28 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
+import sys
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-from discforce.dem.engine import BadCheckpointError, Interrupted, Shape, Stepper, World, engine_version
+from discforce.dem.engine import BadCheckpointError, Shape, World, engine_version
 from discforce.errors import DiscforceError
 
 __all__ = [
-    "RunFolder", "RunState", "StageRunner", "ResumeError", "checkpoint_interval", "threads_for",
+    "RunFolder", "RunState", "Runner", "Interrupted", "ResumeError", "checkpoint_interval", "threads_for",
     "CHECKPOINT_ENV", "STATE_FORMAT",
 ]
 
 STATE_FORMAT = 1
 CHECKPOINT_ENV = "DISCFORCE_CHECKPOINT_WALL_S"  # overrides the wall-clock checkpoint interval (s)
+
+
+class Interrupted(Exception):
+    """Ctrl-C or SIGTERM during a run: a checkpoint was written (for a run with a folder); the message
+    says how to resume."""
 
 
 class ResumeError(DiscforceError):
@@ -243,19 +255,70 @@ class RunFolder:
         raise ResumeError(f"{self.path}: checkpoint.bin and checkpoint.json do not match ({'; '.join(errors)})")
 
 
-class StageRunner:
+class _Terminated(BaseException):
+    """SIGTERM turned into an exception at a safe point of the Python loop (the engine steps a chunk
+    with the GIL released; the handler runs when the chunk returns)."""
+
+
+class _Progress:
+    """A live bar (ETA, particle-steps/s) on a terminal, else one line every ``every_s`` of wall time."""
+
+    LINE_EVERY_S = 30.0
+
+    def __init__(self, show: bool, label: str, total: int, n_particles: int):
+        self.live = show and sys.stderr.isatty()
+        self.lines = show and not self.live
+        self.label, self.total, self.n = label, max(int(total), 1), max(int(n_particles), 1)
+        self.done, self.wall = 0, 0.0
+        self._last_line = time.monotonic()
+        self._bar = None
+        if self.live:
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+            from rich.console import Console
+
+            self._bar = Progress(TextColumn("{task.description}"), BarColumn(),
+                                 TextColumn("{task.percentage:>5.1f}%"), TimeElapsedColumn(), TextColumn("ETA"),
+                                 TimeRemainingColumn(), TextColumn("{task.fields[rate]}"),
+                                 console=Console(stderr=True), transient=False)
+            self._task = self._bar.add_task(label, total=self.total, rate="")
+
+    def __enter__(self) -> "_Progress":
+        if self._bar is not None:
+            self._bar.__enter__()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(*exc)
+
+    def advance(self, k: int, wall_s: float) -> None:
+        self.done += k
+        self.wall += wall_s
+        rate = self.n * k / wall_s if wall_s > 0 else 0.0
+        if self._bar is not None:
+            self._bar.update(self._task, advance=k, rate=f"{rate / 1e6:.2f} M particle-steps/s")
+        elif self.lines and time.monotonic() - self._last_line >= self.LINE_EVERY_S:
+            self._last_line = time.monotonic()
+            frac = min(self.done / self.total, 1.0)
+            eta = self.wall * (1.0 - frac) / frac if frac > 0 else float("nan")
+            print(f"{self.label}: {100 * frac:5.1f} % ({self.done}/{self.total} steps), {rate / 1e6:.2f} M "
+                  f"particle-steps/s, ETA {eta:.0f} s (at most)", file=sys.stderr, flush=True)
+
+
+class Runner:
     """Steps a world through named stages with exact-resume boundaries (see the module notes).
 
     ``run_stage(n_max, chunk, on_boundary)`` advances the current stage to at most ``n_max`` steps in
     chunks of ``chunk``; after each chunk ``on_boundary(done)`` gets the steps done in the stage and
     returns ``(stop, updates)``: ``updates`` go into the state's data together with ``done`` in one
-    replacement. A :class:`~discforce.dem.engine.Stepper` shows progress (ETA, particle-steps/s); the
-    runner writes a checkpoint after the first chunk that ends ``checkpoint_every_s`` of wall time after
-    the last one (the clock runs on across stages) and on Ctrl-C.
+    replacement. With a ``folder`` the runner writes a checkpoint after the first chunk that ends
+    ``checkpoint_every_s`` of wall time after the last one (the clock runs on across stages) and on
+    Ctrl-C or SIGTERM; without one (a repose fill, a calibration trial) it only steps.
     """
 
-    def __init__(self, world: World, folder: RunFolder, state: RunState, bodies: str, *, show: bool = True,
-                 checkpoint_every_s: float = 120.0, hint: str = ""):
+    def __init__(self, world: World, folder: RunFolder | None, state: RunState, bodies: str = "", *,
+                 show: bool = True, checkpoint_every_s: float = 120.0, hint: str = ""):
         self.world = world
         self.folder = folder
         self.state = state
@@ -263,17 +326,14 @@ class StageRunner:
         self.show = show
         self.every = checkpoint_every_s
         self.hint = hint
+        self.steps = 0  # steps this runner has taken (all stages)
+        self.wall_s = 0.0  # wall time spent in the engine
         self._last_save = time.monotonic()
 
     def save(self) -> None:
-        self.folder.save(self.world, self.state, self.bodies)
+        if self.folder is not None:
+            self.folder.save(self.world, self.state, self.bodies)
         self._last_save = time.monotonic()
-
-    def _chunk_done(self, on_boundary, n_max: int) -> bool:
-        stop = self._boundary(on_boundary, n_max)
-        if time.monotonic() - self._last_save >= self.every:  # the wall clock decides when, never what
-            self.save()
-        return stop
 
     def _boundary(self, on_boundary, n_max: int) -> bool:
         done = int(self.world.step_count) - self.state.step0
@@ -281,6 +341,14 @@ class StageRunner:
         finished = bool(stop) or done >= n_max
         self.state = replace(self.state, done=done, finished=finished, data={**self.state.data, **(updates or {})})
         return finished
+
+    def _step(self, k: int) -> float:
+        t0 = time.perf_counter()
+        self.world.step(k)
+        dt = time.perf_counter() - t0
+        self.steps += k
+        self.wall_s += dt
+        return dt
 
     def run_stage(self, n_max: int, chunk: int, on_boundary: Callable[[int], tuple[bool, Mapping[str, Any] | None]],
                   label: str) -> None:
@@ -294,24 +362,55 @@ class StageRunner:
         behind = int(self.world.step_count) - st.step0 - st.done
         if behind < 0:
             raise ResumeError(f"state of stage {st.stage!r} is ahead of the world ({-behind} steps)")
-        if behind > 0:  # resumed from a checkpoint written within a chunk: step to the next boundary
-            k = min(st.done + chunk, n_max) - st.done - behind
-            if k > 0:
-                self.world.step(k)
-            if self._boundary(on_boundary, n_max):
-                return
-        remaining = n_max - self.state.done
-        # The checkpoint clock runs across stages (a Stepper's would restart with each stage), so the
-        # Stepper gets no save callback and the runner saves after a chunk and on Ctrl-C itself.
-        stepper = Stepper(self.world, save=None, checkpoint_every_s=self.every, show=self.show,
-                          resume_hint=self.hint)
-        try:
-            stepper.run(remaining, chunk, on_chunk=lambda: self._chunk_done(on_boundary, n_max), label=label)
-        except Interrupted:
-            self.save()
-            raise
+        with _terminate_as_exception():
+            try:
+                if behind > 0:  # resumed from a checkpoint written within a chunk: step to the next boundary
+                    k = min(st.done + chunk, n_max) - st.done - behind
+                    if k > 0:
+                        self._step(k)
+                    if self._boundary(on_boundary, n_max):
+                        return
+                self._chunks(n_max, chunk, on_boundary, label)
+            except (KeyboardInterrupt, _Terminated) as exc:
+                self.save()
+                what = "terminated (SIGTERM)" if isinstance(exc, _Terminated) else "interrupted"
+                saved = "; checkpoint written" if self.folder is not None else ""
+                raise Interrupted(f"{what} at t = {self.world.time:.6g} s{saved}. {self.hint}".rstrip()) from None
         if self.state.done >= n_max and not self.state.finished:
             self.state = replace(self.state, finished=True)
 
+    def _chunks(self, n_max: int, chunk: int, on_boundary, label: str) -> None:
+        remaining = n_max - self.state.done
+        with _Progress(self.show, label, remaining, self.world.n_particles) as bar:
+            while not self.state.finished and self.state.done < n_max:
+                k = min(chunk, n_max - self.state.done)
+                bar.advance(k, self._step(k))
+                stop = self._boundary(on_boundary, n_max)
+                if self.folder is not None and time.monotonic() - self._last_save >= self.every:
+                    self.save()  # the wall clock decides when, never what
+                if stop:
+                    break
+
     def next_stage(self, stage: str, **updates: Any) -> None:
         self.state = self.state.next(stage, int(self.world.step_count), **updates)
+
+
+class _terminate_as_exception:
+    """Within the block, SIGTERM raises :class:`_Terminated` (main thread only; elsewhere a no-op)."""
+
+    def __enter__(self):
+        self._old = None
+        try:
+            self._old = signal.signal(signal.SIGTERM, self._handler)
+        except ValueError:  # not the main thread: leave signals alone
+            self._old = None
+        return self
+
+    @staticmethod
+    def _handler(signum, frame):
+        raise _Terminated()
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGTERM, self._old)
+        return False

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from discforce.config.constants import DEFAULT_N_SECTORS, DEFAULT_R_MIN_FRACTION, DEFAULT_R_MAX_FRACTION, DEFAULT_MIN_POINTS  # noqa: F401  (re-exported)
 
 __all__ = [
     "HeapAngle",
@@ -48,10 +49,6 @@ __all__ = [
     "DEFAULT_MIN_POINTS",
 ]
 
-DEFAULT_N_SECTORS = 8  # azimuthal sectors (choice)
-DEFAULT_R_MIN_FRACTION = 0.2  # inner fit limit / tray radius: excludes the heap's rounded top (choice)
-DEFAULT_R_MAX_FRACTION = 0.9  # outer fit limit / tray radius: excludes the roll-over at the rim (choice)
-DEFAULT_MIN_POINTS = 4  # fewest profile points for a sector's fit
 
 
 @dataclass(frozen=True)

@@ -56,6 +56,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 from scipy.stats import t as student_t
+from discforce.config.constants import DEFAULT_N_BLOCKS, DEFAULT_MIN_FRACTION, DEFAULT_MIN_BLOCKS, DEFAULT_ALPHA, DEFAULT_REL_TOL, DEFAULT_GUARD_BLOCKS  # noqa: F401  (re-exported)
 
 __all__ = [
     "SteadyWindow",
@@ -71,12 +72,6 @@ __all__ = [
     "DEFAULT_GUARD_BLOCKS",
 ]
 
-DEFAULT_N_BLOCKS = 40  # blocks over the engaged record (choice)
-DEFAULT_MIN_FRACTION = 0.4  # shortest window, fraction of the engaged record (choice)
-DEFAULT_MIN_BLOCKS = 8  # shortest window in blocks, so the slope test has a few degrees of freedom
-DEFAULT_ALPHA = 0.01  # significance level of the band and trend tests (choice)
-DEFAULT_REL_TOL = 0.0  # relative band always accepted, whatever the noise (choice: none)
-DEFAULT_GUARD_BLOCKS = 1  # blocks dropped at each end of the accepted run (choice)
 
 _MEDIAN_ABS_NORMAL = 0.6744897501960817  # median of |N(0, 1)|
 _TRIM = 3.0  # second differences beyond this many robust scales are dropped from the noise estimate

@@ -71,7 +71,7 @@ import numpy as np
 
 from discforce.config.dem import BedConfig
 from discforce.dem.engine import GRAVITY, SOIL, STEEL, Shape, World, materials_and_pairs, rms_speed
-from discforce.dem.runner import RunFolder, RunState, StageRunner, threads_for
+from discforce.dem.runner import RunFolder, RunState, Runner, threads_for
 from discforce.errors import ConfigError, DiscforceError
 from discforce.config.schema import G, validate
 
@@ -408,7 +408,7 @@ def _at_rest(world: World, cfg: BedConfig) -> bool:
     return rms_speed(world) < cfg.stages.rest_speed
 
 
-def continue_bed(runner: StageRunner, cfg: BedConfig, layout: BedLayout) -> None:
+def continue_bed(runner: Runner, cfg: BedConfig, layout: BedLayout) -> None:
     """Run (or continue, after a resume) the bed stages until the state's stage is ``bed-done``."""
     w = runner.world
     dt = float(runner.state.data["time_step_s"])
@@ -579,12 +579,12 @@ def prepare_bed(cfg: BedConfig, folder: str | Path | None = None, *, show: bool 
     run = RunFolder(folder)
     run.path.mkdir(parents=True, exist_ok=True)
     world, layout, state = new_bed_world(cfg)
-    runner = StageRunner(world, run, state, "bed", show=show, checkpoint_every_s=checkpoint_every_s,
+    runner = Runner(world, run, state, "bed", show=show, checkpoint_every_s=checkpoint_every_s,
                          hint=f"resume with: discforce dem resume {run.path}")
     return finish_bed(runner, cfg, layout, save_to if save_to is not None else run.path), world
 
 
-def finish_bed(runner: StageRunner, cfg: BedConfig, layout: BedLayout, save_to: str | Path) -> Bed:
+def finish_bed(runner: Runner, cfg: BedConfig, layout: BedLayout, save_to: str | Path) -> Bed:
     """Continue the bed stages of a runner to the end, then report and save the bed."""
     continue_bed(runner, cfg, layout)
     report = finish_report(runner.world, cfg, layout, runner.state)
@@ -635,7 +635,7 @@ def resume_bed(folder: RunFolder, *, show: bool = True, checkpoint_every_s: floa
     else:
         world, state, bodies = folder.load(bed_shapes, threads_for(cfg.threads))
         layout = BedLayout.from_dict(state.data["layout"])
-        runner = StageRunner(world, folder, state, bodies, show=show, checkpoint_every_s=checkpoint_every_s,
+        runner = Runner(world, folder, state, bodies, show=show, checkpoint_every_s=checkpoint_every_s,
                              hint=f"resume with: discforce dem resume {folder.path}")
         bed = finish_bed(runner, cfg, layout, folder.path)
     _drop_checkpoint(folder)

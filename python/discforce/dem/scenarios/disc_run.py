@@ -71,7 +71,7 @@ from discforce.dem.scenarios.bed import (
 )
 from discforce.config.dem import DiscRunConfig, FreeRotation, scenario_from_dict
 from discforce.dem.engine import STEEL, Shape, World, disc_frame, quat_from_matrix
-from discforce.dem.runner import RunFolder, RunState, StageRunner, ResumeError, threads_for
+from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, threads_for
 from discforce.dem.post.steady_state import engaged_mask, steady_state
 from discforce.errors import ConfigError
 from discforce.config.schema import load_toml
@@ -278,7 +278,7 @@ def _disc_row(world: World) -> tuple[np.ndarray, float, float, float]:
     return f, torque, world.body_spin(DISC) * RPM, float(pos[0])
 
 
-def start_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig, plan: RunPlan) -> None:
+def start_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig, plan: RunPlan) -> None:
     """Place the disc, keep the initial particle positions, open the records; state -> stage 'run'."""
     w = runner.world
     place_disc(w, cfg, plan)
@@ -298,7 +298,7 @@ def start_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig, plan:
     runner.next_stage("run", **updates)
 
 
-def continue_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig) -> None:
+def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None:
     """Run (or continue) the 'run' stage to its end."""
     w = runner.world
     data = runner.state.data
@@ -504,7 +504,7 @@ def _shapes(folder: RunFolder, cfg: DiscRunConfig):
     return shapes_for
 
 
-def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: StageRunner) -> dict[str, Any]:
+def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner) -> dict[str, Any]:
     """Continue a disc-run folder's stages from wherever its state stands to the summary."""
     while True:
         stage = runner.state.stage
@@ -534,14 +534,14 @@ def _fresh(folder: RunFolder, cfg: DiscRunConfig, show: bool, every: float) -> d
         write_bed_json(bed, folder.bed)
         world = bed.world(threads_for(cfg.threads))
         state = RunState(stage="bed-loaded", step0=int(world.step_count), data={"layout": bed.layout.as_dict()})
-        runner = StageRunner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
+        runner = Runner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
         dt = _run_time_step(world, cfg)
         start_disc(runner, folder, cfg, plan_run(cfg, bed.layout, bed.surface_height, dt))
     else:
         _check_contact(cfg, cfg.bed)
         world, _, state = new_bed_world(cfg.bed)
         world.set_threads(threads_for(cfg.threads))
-        runner = StageRunner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
+        runner = Runner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
     return _drive(folder, cfg, runner)
 
 
@@ -592,7 +592,7 @@ def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: floa
             p.unlink(missing_ok=True)
         return _fresh(folder, cfg, show, every)
     world, state, bodies = folder.load(_shapes(folder, cfg), threads_for(cfg.threads))
-    runner = StageRunner(world, folder, state, bodies, show=show, checkpoint_every_s=every,
+    runner = Runner(world, folder, state, bodies, show=show, checkpoint_every_s=every,
                          hint=f"resume with: discforce dem resume {folder.path}")
     return _drive(folder, cfg, runner)
 

@@ -77,6 +77,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from discforce.config.constants import G
 from discforce.config.dem import ReposeConfig, Soil, SoilSoil, SoilSteel, psd_mean_volume
 from discforce.dem.engine import SOIL, STEEL, Shape, World, build_world
 from discforce.dem.post.heap_angle import HeapAngle, ReposeSummary, heap_angle, repose_summary
@@ -349,7 +350,7 @@ def run_fill(cfg: ReposeConfig, seed: int, progress: Progress | None = None) -> 
 
     # settle: at least the free-fall time of the column's top onto a packed column
     fall = math.sqrt(2.0 * max(rig.column_top - rig.tray_top, 0.0) * (1.0 - cfg.fill_solid_fraction /
-                                                                       PACKED_SOLID_FRACTION) / 9.81)
+                                                                       PACKED_SOLID_FRACTION) / G)
     n_max = max(1, round(cfg.settle_time_max / dt))
     settled, n = False, 0
     while n < n_max:

@@ -1,0 +1,25 @@
+"""Constants with one home: gravity, the engine's material ids, and the defaults of the post-processing
+choices (steady-state window, heap-angle fit). Table 2's material and contact defaults live beside their
+fields in :mod:`discforce.config.dem`, each with its source.
+"""
+
+from __future__ import annotations
+
+G = 9.81  # m/s^2, standard gravity (rounded as in the DEM decks of shared/peers and the analytical model)
+GRAVITY = (0.0, 0.0, -G)  # m/s^2, the DEM's gravity vector (z up)
+
+SOIL, STEEL = 0, 1  # material ids of the DEM engine
+
+# steady-state window of a force record (discforce.dem.post.steady_state)
+DEFAULT_N_BLOCKS = 40  # blocks over the engaged record (choice)
+DEFAULT_MIN_FRACTION = 0.4  # shortest window, fraction of the engaged record (choice)
+DEFAULT_MIN_BLOCKS = 8  # shortest window in blocks, so the slope test has a few degrees of freedom
+DEFAULT_ALPHA = 0.01  # significance level of the band and trend tests (choice)
+DEFAULT_REL_TOL = 0.0  # relative band always accepted, whatever the noise (choice: none)
+DEFAULT_GUARD_BLOCKS = 1  # blocks dropped at each end of the accepted run (choice)
+
+# heap-angle fit of the angle of repose (discforce.dem.post.heap_angle)
+DEFAULT_N_SECTORS = 8  # azimuthal sectors (choice)
+DEFAULT_R_MIN_FRACTION = 0.2  # inner fit limit / tray radius: excludes the heap's rounded top (choice)
+DEFAULT_R_MAX_FRACTION = 0.9  # outer fit limit / tray radius: excludes the roll-over at the rim (choice)
+DEFAULT_MIN_POINTS = 4  # fewest profile points for a sector's fit
