@@ -115,11 +115,58 @@ def test_cli_dem_run_folders_are_matched(tmp_path, cli_main, capsys, monkeypatch
     for i, (b, t) in enumerate(((26, 0), (45, 20))):
         d = runs / f"r{i}"
         d.mkdir(parents=True)
-        (d / "summary.json").write_text(json.dumps({"draught_N": 310.0 + i, "vertical_N": -90.0, "side_N": 240.0}))
-        (d / "config.toml").write_text(f'[disc]\nsweep = "{b} deg"\ntilt = {t}\n[run]\ndepth = "67 mm"\n')
+        write_fake_summary(d, sweep_deg=b, tilt_deg=t, draught_N=310.0 + i, vertical_N=-90.0, side_N=240.0)
     out = tmp_path / "o"
     assert cli_main(["validate", "--measured", str(csv), "--dem-runs", str(runs), "--out", str(out),
                      "--curve-points", "0", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     dem = printed["metrics"]["dem"]
     assert dem["pooled"]["n"] == 6 and dem["draught"]["bias_N"] == pytest.approx((10.0 - 39.0) / 2)
+
+
+def write_fake_summary(folder, *, sweep_deg, tilt_deg, depth_m=0.067, speed_m_s=2 / 3.6, diameter_m=0.46,
+                       draught_N=300.0, vertical_N=-90.0, side_N=240.0):
+    """A summary.json of the shape a disc run writes (the typed summary), with the given setting."""
+    from discforce.dem.summary import DiscRunSummary, RunSetting, write_summary
+
+    folder.mkdir(parents=True, exist_ok=True)
+    setting = RunSetting(sweep_deg=sweep_deg, tilt_deg=tilt_deg, depth_m=depth_m, speed_m_s=speed_m_s,
+                         rotation="prescribed", rpm_prescribed=20.0, diameter_m=diameter_m)
+    s = DiscRunSummary(draught_N=draught_N, draught_sd_N=1.0, vertical_N=vertical_N, vertical_sd_N=1.0, side_N=side_N,
+                       side_sd_N=1.0, torque_Nm=0.0, torque_sd_Nm=0.0, rpm=20.0, rpm_sd=0.0, window_s=[0.0, 1.0],
+                       window_x_m=[0.0, 0.5], window_samples=10, steady=True, window_source="test", windows_s={},
+                       particles=1, bulk_density=1860.0, setting=setting, bed={}, furrow={}, throw={},
+                       time_step_s=1e-5, steps=1, duration_s=1.0)
+    write_summary(s, folder / "summary.json")
+
+
+def test_paper_report_skips_dem_runs_of_another_disc_or_depth(tmp_path, cli_main, capsys):
+    """A run of a 160 mm disc at 30 mm depth must not stand for the paper's 460 mm disc at 67 mm; the
+    console says which run was skipped and why (it was plotted as the paper's before)."""
+    runs = tmp_path / "runs"
+    write_fake_summary(runs / "small", sweep_deg=45, tilt_deg=0, depth_m=0.030, diameter_m=0.160)
+    write_fake_summary(runs / "paper", sweep_deg=26, tilt_deg=0, draught_N=777.0)
+    from discforce.validate.predictions import dem_predictions
+
+    p = dem_predictions(None, [runs])
+    assert list(p.paper) == [(26.0, 0.0)] and p.paper[(26.0, 0.0)]["draught_N"] == 777.0
+    assert any("small" in n and "depth 30 mm, not 67 mm" in n for n in p.notes)
+    assert cli_main(["paper", "--out", str(tmp_path / "o"), "--dem-runs", str(runs)]) == 0
+    err = capsys.readouterr().err
+    assert "small" in err and "left out of the paper's settings" in err
+
+
+def test_measured_rows_match_dem_runs_on_every_setting(tmp_path):
+    """A run at another speed or of another diameter matches no measured row, however close its angles."""
+    from discforce.validate.measured import from_arrays
+    from discforce.validate.predictions import dem_predictions
+    import numpy as np
+
+    runs = tmp_path / "runs"
+    write_fake_summary(runs / "fast", sweep_deg=26, tilt_deg=0, speed_m_s=2.0)
+    write_fake_summary(runs / "wide", sweep_deg=26, tilt_deg=0, diameter_m=0.6)
+    m = from_arrays(sweep_deg=np.array([26.0]), tilt_deg=np.array([0.0]), depth_m=np.array([0.067]),
+                    speed_m_s=np.array([2 / 3.6]), draught_N=np.array([300.0]))
+    p = dem_predictions(m, [runs])
+    assert np.isnan(p.forces["draught"][0])
+    assert sum("matches no measured row" in n for n in p.notes) == 2

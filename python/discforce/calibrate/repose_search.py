@@ -118,7 +118,7 @@ def _is_float(ann: Any) -> bool:
 
 
 def _repose_fields() -> list[str]:
-    from discforce.config.dem import ReposeConfig
+    from discforce.dem import ReposeConfig
 
     return [n for n in number_fields(ReposeConfig) if n not in NOT_SEARCHED]
 
@@ -591,7 +591,7 @@ def search(evaluate: Callable[[dict[str, float]], Measurement], start: Mapping[s
 def repose_evaluator(cfg: Any, show: bool = True) -> Callable[[dict[str, float]], Measurement]:
     """evaluate(values) for :func:`search`: :func:`~discforce.dem.scenarios.repose.run_repose` on ``cfg`` with
     the values set."""
-    from discforce.dem.scenarios.repose import run_repose
+    from discforce.dem import run_repose
 
     def evaluate(values: dict[str, float]) -> Measurement:
         res = run_repose(set_params(cfg, values), show=show)

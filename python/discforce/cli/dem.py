@@ -136,13 +136,13 @@ def resume_cmd(
     json_out: bool = typer.Option(False, "--json", help="Print the summary (or bed report) as JSON."),
 ) -> None:
     """Continue a bed or a disc run from its last checkpoint; the result is the same as without the stop."""
-    from discforce.dem.scenarios.disc_run import resume
+    from discforce.dem import resume
 
     t0 = time.perf_counter()
     res = _guard(lambda: resume(folder, show=_show(json_out)), folder)
     if json_out:
-        typer.echo(json.dumps(res, indent=2))
-    elif "draught_N" in res:
+        typer.echo(json.dumps(res if isinstance(res, dict) else res.report, indent=2))
+    elif isinstance(res, dict):
         _print_summary(res, folder, time.perf_counter() - t0)
     else:
-        _print_bed(res, folder, time.perf_counter() - t0)
+        _print_bed(res.report, folder, time.perf_counter() - t0)

@@ -67,10 +67,12 @@ def paper(
 def _facts_report(out: Path, soil: str, factors_method: str, mode: str, runs: list[Path]) -> None:
     """report.html and metrics.json: the paper's facts beside each model (the validation report with
     no measurements: the paper's measured forces are only in its figures)."""
+    from discforce.cli._common import console
     from discforce.validate.comparison import compare
 
     compare(measured=None, models="analytical,dem" if runs else "analytical", dem_runs=runs or None, out=out,
-            soil=soil, factors=factors_method, mode=mode, curve_points=12)
+            soil=soil, factors=factors_method, mode=mode, curve_points=12,
+            log=console(err=True).print if runs else (lambda message: None))
 
 
 def _run_dem_quick(folder: Path) -> Path:

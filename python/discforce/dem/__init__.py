@@ -1,1 +1,47 @@
-"""dem"""
+"""The DEM: the public API (what users, the command line, calibration and studies import).
+
+The compiled engine (:class:`World`, :class:`Shape`, its named errors) comes from the private
+extension ``discforce._core``; everything else is the scenarios, their runner and their results::
+
+    from discforce import dem
+
+    summary = dem.start("examples/paper/quick/sweep45-tilt0.toml", "runs/q45")   # any scenario kind
+    summary = dem.resume("runs/q45")                                              # after a stop
+    s = dem.load_disc_run_summary("runs/q45")                                     # typed summary.json
+    result = dem.run_repose(dem.load_scenario("examples/repose/quick.toml"))      # angle of repose
+"""
+
+from discforce.config.dem import (
+    BedConfig,
+    ContactParams,
+    DiscRunConfig,
+    ReposeConfig,
+    load_scenario,
+    scenario_from_dict,
+)
+from discforce.dem.engine import (
+    BadCheckpointError,
+    DemError,
+    InvalidInputError,
+    NonFiniteStateError,
+    OutOfDomainError,
+    RunawayParticleError,
+    Shape,
+    UnstableTimeStepError,
+    World,
+    build_world,
+    engine_version,
+)
+from discforce.dem.runner import Interrupted, ResumeError, RunFolder
+from discforce.dem.scenarios import Scenario, kinds, resume, scenario, start
+from discforce.dem.scenarios.repose import FillResult, ReposeResult, quick_config, run_repose
+from discforce.dem.summary import DiscRunSummary, RunSetting, load_disc_run_summary
+
+__all__ = [
+    "BedConfig", "ContactParams", "DiscRunConfig", "ReposeConfig", "load_scenario", "scenario_from_dict",
+    "BadCheckpointError", "DemError", "InvalidInputError", "NonFiniteStateError", "OutOfDomainError",
+    "RunawayParticleError", "Shape", "UnstableTimeStepError", "World", "build_world", "engine_version",
+    "Interrupted", "ResumeError", "RunFolder", "Scenario", "kinds", "resume", "scenario", "start",
+    "FillResult", "ReposeResult", "quick_config", "run_repose",
+    "DiscRunSummary", "RunSetting", "load_disc_run_summary",
+]

@@ -122,6 +122,8 @@ def compare(*, measured: Path | None = None, models: str = "analytical", dem_run
             notes.append(_DEM_HINT)
         else:
             p = dem_predictions(data, list(dem_runs))
+            for note in p.notes:  # what was skipped and why, on the console too
+                log(note)
             predictions.append(p)
             tables["dem"] = p.paper
             rpm_tables["dem"] = {k: v for k, v in p.paper.items() if math.isfinite(v.get("rpm", math.nan))}

@@ -4,19 +4,14 @@ A model function here is anything called as ``model(operation, soil, disc, optio
 object (or mapping) with ``draught_N``, ``vertical_N``, ``side_N`` and optionally ``rpm`` -- the
 contract of :func:`discforce.analytical.predict`.
 
-A DEM run folder (written by ``discforce dem run CONFIG --out DIR``) holds ``summary.json`` with the
-steady-state mean forces ``draught_N``, ``vertical_N``, ``side_N`` (and optionally ``rpm`` and the
-``*_sd_N``), and a config giving the setting. The setting is looked up, in order, in summary.json
-itself and then in the folder's TOML or JSON config files, as keys ``sweep_deg``/``sweep``,
-``tilt_deg``/``tilt``, ``depth_m``/``depth``, ``speed_m_s``/``speed`` at any nesting level; angles
-given as bare numbers are degrees, other quantities bare SI or a "value unit" string ("67 mm").
+A DEM run folder (written by ``discforce dem run CONFIG --out DIR``) is read through its typed
+``summary.json`` (:func:`discforce.dem.summary.load_disc_run_summary`), whose setting names every
+quantity a comparison matches on.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -24,7 +19,6 @@ from typing import Any, Callable
 import numpy as np
 
 from discforce.errors import ConfigError
-from discforce.config.units import parse_quantity
 from discforce.validate.measured import COMPONENTS, Measured
 
 ModelFn = Callable[..., Any]
@@ -126,85 +120,20 @@ def _common_setting(measured: Measured, sel: np.ndarray) -> tuple[float, float]:
 # ---------------------------------------------------------------------------------------------------
 # DEM run folders
 
-_KEYS = {
-    "sweep_deg": (("sweep_deg", "sweep"), "angle"),
-    "tilt_deg": (("tilt_deg", "tilt"), "angle"),
-    "depth_m": (("depth_m", "depth"), "length"),
-    "speed_m_s": (("speed_m_s", "speed"), "speed"),
-}
+REL_TOL = 1e-3  # settings equal to 0.1 %: the precision of a setting written as "67 mm" or "2 km/h"
 
 
-def _find_key(obj: Any, names: tuple[str, ...]) -> Any:
-    """Depth-first search of nested dicts for the first of ``names``."""
-    if isinstance(obj, dict):
-        for n in names:
-            if n in obj and not isinstance(obj[n], (dict, list)):
-                return obj[n], n
-        for v in obj.values():
-            hit = _find_key(v, names)
-            if hit is not None:
-                return hit
-    return None
+def load_dem_run(run_dir: str | Path) -> dict[str, Any]:
+    """The setting and steady-state forces of one DEM run folder, through its typed summary."""
+    from discforce.dem.summary import load_disc_run_summary
 
-
-def _quantity(raw: Any, key: str, dimension: str, where: str) -> float:
-    try:
-        if dimension == "angle":
-            if isinstance(raw, (int, float)) and not isinstance(raw, bool):
-                return float(raw)  # bare numbers are degrees, as in every config
-            return math.degrees(parse_quantity(raw, "angle"))
-        return parse_quantity(raw, dimension)
-    except ValueError as exc:
-        raise ConfigError(f"{where}: {key}", raw, str(exc)) from None
-
-
-def load_dem_run(run_dir: str | Path) -> dict[str, float]:
-    """The setting and steady-state forces of one DEM run folder (see the module docstring)."""
-    d = Path(run_dir)
-    summary_path = d / "summary.json"
-    if not d.is_dir():
-        raise ConfigError("--dem-runs", str(d), "no such folder")
-    if not summary_path.is_file():
-        raise ConfigError("--dem-runs", str(d), "no summary.json in this folder (is it a finished DEM run?)")
-    try:
-        summary = json.loads(summary_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ConfigError(str(summary_path), "JSON", f"syntax error: {exc}") from None
-    if not isinstance(summary, dict):
-        raise ConfigError(str(summary_path), type(summary).__name__, "expected a JSON object")
-    out: dict[str, float] = {}
-    for c in COMPONENTS:
-        v = summary.get(f"{c}_N")
-        out[f"{c}_N"] = math.nan if v is None else float(v)
-        sd = summary.get(f"{c}_sd_N")
-        out[f"{c}_sd_N"] = math.nan if sd is None else float(sd)
-    out["rpm"] = float(summary["rpm"]) if isinstance(summary.get("rpm"), (int, float)) else math.nan
-    setting = summary.get("setting")
-    if isinstance(setting, dict) and setting.get("rotation") == "prescribed":
-        out["rpm"] = math.nan  # a prescribed spin is an input, not the model's prediction of Table 4
-    if all(math.isnan(out[f"{c}_N"]) for c in COMPONENTS):
-        raise ConfigError(str(summary_path), sorted(summary), "no draught_N, vertical_N or side_N")
-
-    sources: list[tuple[str, Any]] = [(str(summary_path), summary)]
-    for cfg in sorted(d.glob("*.toml")) + sorted(p for p in d.glob("*.json") if p.name != "summary.json"):
-        try:
-            data = tomllib.loads(cfg.read_text()) if cfg.suffix == ".toml" else json.loads(cfg.read_text())
-        except (tomllib.TOMLDecodeError, json.JSONDecodeError, UnicodeDecodeError):
-            continue
-        sources.append((str(cfg), data))
-    for out_key, (names, dim) in _KEYS.items():
-        out[out_key] = math.nan
-        for where, data in sources:
-            hit = _find_key(data, names)
-            if hit is not None:
-                raw, key = hit
-                out[out_key] = _quantity(raw, key, dim, where)
-                break
-    for req in ("sweep_deg", "tilt_deg"):
-        if math.isnan(out[req]):
-            raise ConfigError("--dem-runs", str(d), f"no {req.removesuffix('_deg')} angle in summary.json or a "
-                              "config file of the folder")
-    out["folder"] = str(d)  # type: ignore[assignment]
+    s = load_disc_run_summary(run_dir)
+    out: dict[str, Any] = {f"{c}_N": getattr(s, f"{c}_N") for c in COMPONENTS}
+    out.update({f"{c}_sd_N": getattr(s, f"{c}_sd_N") for c in COMPONENTS})
+    # a prescribed spin is an input, not the model's prediction of Table 4's rpm
+    out["rpm"] = s.rpm if s.setting.rotation == "free" else math.nan
+    out.update(s.setting.model_dump())
+    out["folder"] = str(run_dir)
     return out
 
 
@@ -225,10 +154,42 @@ def expand_run_dirs(dirs: list[str | Path]) -> list[Path]:
     return out
 
 
+def setting_mismatch(run: dict[str, Any], *, sweep_deg: float, tilt_deg: float, depth_m: float,
+                     speed_m_s: float, diameter_m: float, rpm: float = math.nan) -> str | None:
+    """Why a DEM run does not stand for a setting (None when it does): every setting is compared, the
+    disc's diameter and the rotation rule included (a run at a prescribed rpm stands only for a row
+    measured at that rpm, or for a row without one)."""
+    def differs(a: float, b: float) -> bool:
+        return not math.isclose(a, b, rel_tol=REL_TOL, abs_tol=1e-9)
+
+    checks = [("sweep", run["sweep_deg"], sweep_deg, "deg", 1.0), ("tilt", run["tilt_deg"], tilt_deg, "deg", 1.0),
+              ("depth", run["depth_m"], depth_m, "mm", 1e3), ("speed", run["speed_m_s"], speed_m_s, "m/s", 1.0)]
+    for name, have, want, unit, scale in checks:
+        if differs(have, want):
+            return f"{name} {have * scale:g} {unit}, not {want * scale:g} {unit}"
+    if run["diameter_m"] is None:
+        return "an STL disc (its diameter cannot be checked)"
+    if differs(run["diameter_m"], diameter_m):
+        return f"disc diameter {run['diameter_m'] * 1e3:g} mm, not {diameter_m * 1e3:g} mm"
+    if run["rotation"] == "prescribed" and math.isfinite(rpm) and differs(run["rpm_prescribed"], rpm):
+        return f"prescribed {run['rpm_prescribed']:g} rpm, not the measured {rpm:g} rpm"
+    return None
+
+
+def paper_disc_diameter() -> float:
+    from discforce.data import paper_facts
+
+    return float(paper_facts()["setup"]["disc_diameter_m"])
+
+
 def dem_predictions(measured: Measured | None, run_dirs: list[str | Path]) -> ModelPredictions:
-    """DEM forces from run folders, matched to the measured rows by sweep and tilt (and by depth and
-    speed where both the run and the row give them, to 0.1 %)."""
+    """DEM forces from run folders, matched to the measured rows (of the paper's disc) on every setting
+    (:func:`setting_mismatch`); the paper's table takes only runs at the paper's setting. ``notes`` say
+    which runs were skipped and why."""
+    from discforce.validate.facts import paper_operation_kwargs
+
     runs = [load_dem_run(d) for d in expand_run_dirs(run_dirs)]
+    diameter = paper_disc_diameter()
     n = 0 if measured is None else len(measured)
     forces = {c: np.full(n, np.nan) for c in COMPONENTS}
     rpm = np.full(n, np.nan)
@@ -236,12 +197,10 @@ def dem_predictions(measured: Measured | None, run_dirs: list[str | Path]) -> Mo
     used = set()
     for i in range(n):
         for j, r in enumerate(runs):
-            if abs(r["sweep_deg"] - measured.sweep_deg[i]) > 1e-6 or abs(r["tilt_deg"] - measured.tilt_deg[i]) > 1e-6:
-                continue
-            if not math.isnan(r["depth_m"]) and not math.isclose(r["depth_m"], measured.depth_m[i], rel_tol=1e-3):
-                continue
-            if not math.isnan(r["speed_m_s"]) and not math.isclose(r["speed_m_s"], measured.speed_m_s[i],
-                                                                   rel_tol=1e-3):
+            why = setting_mismatch(r, sweep_deg=float(measured.sweep_deg[i]), tilt_deg=float(measured.tilt_deg[i]),
+                                   depth_m=float(measured.depth_m[i]), speed_m_s=float(measured.speed_m_s[i]),
+                                   diameter_m=diameter, rpm=float(measured.rpm[i]))
+            if why is not None:
                 continue
             for c in COMPONENTS:
                 forces[c][i] = r[f"{c}_N"]
@@ -251,13 +210,19 @@ def dem_predictions(measured: Measured | None, run_dirs: list[str | Path]) -> Mo
     if measured is not None:
         for j, r in enumerate(runs):
             if j not in used:
-                notes.append(f"DEM run {r['folder']} (sweep {r['sweep_deg']:g} deg, tilt {r['tilt_deg']:g} deg) "
-                             "matches no measured row")
+                notes.append(f"DEM run {r['folder']} (sweep {r['sweep_deg']:g} deg, tilt {r['tilt_deg']:g} deg, depth "
+                             f"{r['depth_m'] * 1e3:g} mm) matches no measured row on every setting: skipped")
         missing = int(np.sum(np.isnan(forces["draught"]) & np.isnan(forces["vertical"]) & np.isnan(forces["side"])))
         if missing:
             notes.append(f"{missing} measured rows have no DEM run at their setting")
     paper = {}
+    kw = paper_operation_kwargs()
     for r in runs:
+        why = setting_mismatch(r, sweep_deg=r["sweep_deg"], tilt_deg=r["tilt_deg"], depth_m=kw["depth"],
+                               speed_m_s=kw["speed"], diameter_m=diameter)
+        if why is not None:
+            notes.append(f"DEM run {r['folder']} left out of the paper's settings: {why}")
+            continue
         key = (round(r["sweep_deg"], 6), round(r["tilt_deg"], 6))
         paper.setdefault(key, {k: r[k] for k in ("draught_N", "vertical_N", "side_N", "rpm")})
     return ModelPredictions(name="dem", label="DEM", forces=forces, rpm=rpm, paper=paper, notes=notes)

@@ -52,7 +52,6 @@ from __future__ import annotations
 
 import json
 import math
-import struct
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -73,6 +72,9 @@ from discforce.config.dem import DiscRunConfig, FreeRotation, scenario_from_dict
 from discforce.dem.engine import STEEL, Shape, World, disc_frame, quat_from_matrix
 from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, threads_for
 from discforce.dem.post.steady_state import engaged_mask, steady_state
+from discforce.dem.post.furrow import furrow_profile, throw_summary
+from discforce.dem.summary import DiscRunSummary, write_summary
+from discforce.io.stl import read_stl
 from discforce.errors import ConfigError
 from discforce.config.schema import load_toml
 from discforce.io.tables import ForceLog, read_forces
@@ -80,7 +82,7 @@ from discforce.io.vtk import PvdSeries, write_particles_vtp, write_surface_vtp
 
 __all__ = [
     "DISC", "SPIN_SIGN", "SUMMARY_KEYS", "RunPlan", "plan_run", "disc_shape", "disc_motion", "place_disc",
-    "matrix_from_quat", "summarize", "Snapshots", "furrow_profile", "throw_summary", "start_run", "resume", "resume_run",
+    "matrix_from_quat", "summarize", "Snapshots", "start_run", "resume_run",
     "load_run_config",
 ]
 
@@ -104,34 +106,10 @@ def matrix_from_quat(q) -> np.ndarray:
 # ---------------------------------------------------------------- the disc
 
 
-def _read_stl(path: str | Path, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (M, 3) and triangles (K, 3) of an STL file (binary or ASCII), shared corners merged."""
-    data = Path(path).read_bytes()
-    tris: np.ndarray
-    if len(data) >= 84 and 84 + 50 * struct.unpack_from("<I", data, 80)[0] == len(data):
-        n = struct.unpack_from("<I", data, 80)[0]
-        rec = np.frombuffer(data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
-                            count=n, offset=84)
-        tris = rec["v"].astype(float)
-    else:
-        words = data.decode("ascii", errors="replace").split()
-        try:
-            vals = [[float(words[k + 1]), float(words[k + 2]), float(words[k + 3])]
-                    for k, wd in enumerate(words) if wd == "vertex"]
-        except (IndexError, ValueError):
-            vals = []
-        if not vals or len(vals) % 3:
-            raise ConfigError("disc_stl", str(path), "not a readable STL file")
-        tris = np.array(vals, dtype=float).reshape(-1, 3, 3)
-    flat = tris.reshape(-1, 3) * scale
-    verts, inverse = np.unique(flat, axis=0, return_inverse=True)
-    return verts, inverse.reshape(-1, 3).astype(np.int64)
-
-
 def disc_shape(cfg: DiscRunConfig) -> Shape:
     """The disc's shape: the analytic bevelled disc, or the STL mesh (disc frame: axle local z)."""
     if cfg.disc_stl is not None:
-        v, t = _read_stl(cfg.disc_stl, 1e-3 if cfg.disc_stl_units == "mm" else 1.0)
+        v, t = read_stl(cfg.disc_stl, 1e-3 if cfg.disc_stl_units == "mm" else 1.0, field="disc_stl")
         return Shape.mesh(v, t)
     return Shape.disc(cfg.disc.diameter, cfg.disc.thickness, cfg.disc.bevel)
 
@@ -333,43 +311,6 @@ def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None
 # ---------------------------------------------------------------- summary
 
 
-def furrow_profile(positions: np.ndarray, radii: np.ndarray, x_line: float, layout: BedLayout) -> tuple[np.ndarray, np.ndarray]:
-    """(y bin centres, surface height) on the line x = x_line (module notes); NaN where a bin is empty."""
-    d = 2.0 * layout.r_max
-    n = max(1, int(layout.width // d))
-    edges = np.linspace(0.0, layout.width, n + 1)
-    p = np.asarray(positions)
-    sel = np.abs(p[:, 0] - x_line) <= d
-    top = p[sel, 2] + np.asarray(radii)[sel]
-    iy = np.clip(np.searchsorted(edges, p[sel, 1], side="right") - 1, 0, n - 1)
-    z = np.full(n, -np.inf)
-    np.maximum.at(z, iy, top)
-    z[~np.isfinite(z)] = np.nan
-    return 0.5 * (edges[:-1] + edges[1:]), z
-
-
-def throw_summary(ids0, pos0, radii0, ids1, pos1, surface: float, layout: BedLayout) -> dict[str, Any]:
-    """Displacement of the surface layer's particles that moved more than one mean diameter."""
-    order0, order1 = np.argsort(ids0), np.argsort(ids1)
-    if not np.array_equal(np.asarray(ids0)[order0], np.asarray(ids1)[order1]):
-        raise ValueError("particle ids changed during the run")
-    p0, p1, r0 = np.asarray(pos0)[order0], np.asarray(pos1)[order1], np.asarray(radii0)[order0]
-    threshold = 2.0 * float(r0.mean())
-    surface_layer = p0[:, 2] + r0 >= surface - 2.0 * layout.r_max
-    dp = p1 - p0
-    moved = surface_layer & (np.linalg.norm(dp, axis=1) > threshold)
-    out: dict[str, Any] = {"threshold_m": threshold, "surface_particles": int(surface_layer.sum()),
-                           "moved": int(moved.sum())}
-    if moved.any():
-        dy = dp[moved, 1]
-        out.update(mean_dy_m=float(dy.mean()), max_abs_dy_m=float(np.abs(dy).max()),
-                   mean_abs_dy_m=float(np.abs(dy).mean()), mean_dx_m=float(dp[moved, 0].mean()),
-                   max_rise_m=float(dp[moved, 2].max()))
-    else:
-        out.update(mean_dy_m=0.0, max_abs_dy_m=0.0, mean_abs_dy_m=0.0, mean_dx_m=0.0, max_rise_m=0.0)
-    return out
-
-
 def _stats(y: np.ndarray) -> tuple[float, float]:
     return float(y.mean()), float(y.std(ddof=1)) if y.size > 1 else 0.0
 
@@ -456,10 +397,9 @@ def summarize(folder: RunFolder, cfg: DiscRunConfig | None = None) -> dict[str, 
     s["time_step_s"] = plan.time_step_s
     s["steps"] = plan.n_steps
     s["duration_s"] = float(t[-1]) if t.size else 0.0
-    tmp = folder.summary.with_name("summary.json.tmp")
-    tmp.write_text(json.dumps(s, indent=2) + "\n")
-    tmp.replace(folder.summary)
-    return s
+    summary = DiscRunSummary.model_validate(s)
+    write_summary(summary, folder.summary)
+    return summary.model_dump(mode="json")
 
 
 # ---------------------------------------------------------------- driving a run folder
@@ -595,14 +535,3 @@ def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: floa
     runner = Runner(world, folder, state, bodies, show=show, checkpoint_every_s=every,
                          hint=f"resume with: discforce dem resume {folder.path}")
     return _drive(folder, cfg, runner)
-
-
-def resume(path: str | Path, *, show: bool = True) -> dict[str, Any]:
-    """``discforce dem resume DIR``: continue a bed or disc-run folder; returns the summary or bed report."""
-    from discforce.dem.scenarios.bed import resume_bed
-
-    folder = RunFolder(path)
-    info = folder.info()
-    if info.get("kind") == "bed":
-        return resume_bed(folder, show=show).report
-    return resume_run(folder, show=show)

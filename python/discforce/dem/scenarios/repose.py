@@ -80,6 +80,7 @@ import numpy as np
 from discforce.config.constants import G
 from discforce.config.dem import ReposeConfig, Soil, SoilSoil, SoilSteel, psd_mean_volume
 from discforce.dem.engine import SOIL, STEEL, Shape, World, build_world
+from discforce.dem.runner import Runner, RunState
 from discforce.dem.post.heap_angle import HeapAngle, ReposeSummary, heap_angle, repose_summary
 
 __all__ = [
@@ -332,62 +333,50 @@ def _heap_mask(pos: np.ndarray, rig: Rig, cfg: ReposeConfig, pipe_bottom: float)
     return (pos[:, 2] > rig.tray_top) & (rho <= cfg.tray_radius) & (pos[:, 2] < pipe_bottom)
 
 
-Progress = Callable[[str, float, float], None]  # (stage, simulated time, stage's longest time)
 
 
-def run_fill(cfg: ReposeConfig, seed: int, progress: Progress | None = None) -> FillResult:
-    """One random fill through the stages of the module notes."""
+def run_fill(cfg: ReposeConfig, seed: int, show: bool = False, label: str = "fill") -> FillResult:
+    """One random fill through the stages of the module notes, stepped by the one runner
+    (:class:`~discforce.dem.runner.Runner`, no run folder: a fill takes minutes and is repeated whole)."""
     t_wall = time.perf_counter()
     rig = build_rig(cfg, seed)
     w, dt = rig.world, rig.time_step
     check = max(1, round(CHECK_INTERVAL / dt))
-    steps = 0
-
-    def advance(n: int) -> None:
-        nonlocal steps
-        w.step(n)
-        steps += n
+    runner = Runner(w, None, RunState(stage="settle", step0=int(w.step_count)), show=show)
 
     # settle: at least the free-fall time of the column's top onto a packed column
     fall = math.sqrt(2.0 * max(rig.column_top - rig.tray_top, 0.0) * (1.0 - cfg.fill_solid_fraction /
                                                                        PACKED_SOLID_FRACTION) / G)
-    n_max = max(1, round(cfg.settle_time_max / dt))
-    settled, n = False, 0
-    while n < n_max:
-        k = min(check, n_max - n)
-        advance(k)
-        n += k
-        if progress:
-            progress("settle", n * dt, cfg.settle_time_max)
-        if n * dt >= fall and _rms(w.velocities()) < cfg.rest_speed:
-            settled = True
-            break
-    settle_time = n * dt
+
+    def settle_check(done: int):
+        return done * dt >= fall and _rms(w.velocities()) < cfg.rest_speed, None
+
+    runner.run_stage(max(1, round(cfg.settle_time_max / dt)), check, settle_check, f"{label} settle")
+    settle_n = runner.state.done
+    settled = settle_n * dt >= fall and _rms(w.velocities()) < cfg.rest_speed
     column = float(np.max(w.positions()[:, 2] + w.radii())) - rig.tray_top
 
-    # lift, then heap
+    # lift the pipe, then let the heap come to rest
     w.set_body_motion(rig.pipe_index, {"kind": "prescribed", "velocity": [0.0, 0.0, cfg.lift_speed],
                                        "axle": [0.0, 0.0, 1.0], "spin": 0.0})
     n_lift = max(1, round(cfg.lift_height / cfg.lift_speed / dt))
-    n_max = max(n_lift, round(cfg.heap_time_max / dt))
-    lifted, at_rest, n = False, False, 0
+    n_heap = max(n_lift, round(cfg.heap_time_max / dt))
     pipe_bottom = rig.pipe_bottom + n_lift * dt * cfg.lift_speed
-    while n < n_max:
-        k = min(check, n_max - n, n_lift - n) if not lifted else min(check, n_max - n)
-        advance(k)
-        n += k
-        if not lifted and n >= n_lift:
-            w.set_body_motion(rig.pipe_index, {"kind": "fixed"})
-            lifted = True
-        if progress:
-            progress("heap", n * dt, cfg.heap_time_max)
-        if lifted:
-            pos = w.positions()
-            mask = _heap_mask(pos, rig, cfg, pipe_bottom)
-            if mask.any() and _rms(w.velocities()[mask]) < cfg.rest_speed:
-                at_rest = True
-                break
-    heap_time = n * dt
+    runner.next_stage("lift")
+    runner.run_stage(n_lift, check, lambda done: (False, None), f"{label} lift")
+    w.set_body_motion(rig.pipe_index, {"kind": "fixed"})
+
+    def heap_at_rest() -> bool:
+        mask = _heap_mask(w.positions(), rig, cfg, pipe_bottom)
+        return bool(mask.any() and _rms(w.velocities()[mask]) < cfg.rest_speed)
+
+    # the rest check of the old single loop ran at the lift's last step too
+    at_rest = heap_at_rest()
+    if not at_rest and n_heap > n_lift:
+        runner.next_stage("heap")
+        runner.run_stage(n_heap - n_lift, check, lambda done: (heap_at_rest(), None), f"{label} heap")
+        at_rest = heap_at_rest()
+    heap_time = (runner.steps - settle_n) * dt
 
     pos = w.positions()
     radii = w.radii()
@@ -395,8 +384,8 @@ def run_fill(cfg: ReposeConfig, seed: int, progress: Progress | None = None) -> 
     held = int(np.count_nonzero(pos[:, 2] >= pipe_bottom))
     heap = heap_angle(pos[mask], radii[mask], **cfg.heap_angle_kwargs())
     return FillResult(seed=seed, heap=heap, particles=w.n_particles, heap_particles=int(mask.sum()),
-                      held_by_pipe=held, column_height=column, settle_time=settle_time, heap_time=heap_time,
-                      settled=settled, heap_at_rest=at_rest, steps=steps, time_step=dt,
+                      held_by_pipe=held, column_height=column, settle_time=settle_n * dt, heap_time=heap_time,
+                      settled=settled, heap_at_rest=at_rest, steps=runner.steps, time_step=dt,
                       wall_s=time.perf_counter() - t_wall)
 
 
@@ -404,27 +393,13 @@ def run_repose(cfg: ReposeConfig, show: bool = True, on_fill: Callable[[FillResu
                ) -> ReposeResult:
     """Run ``cfg.n_fills`` random fills (seeds ``cfg.seed + k``) and summarise their heap angles.
 
-    ``show``: a progress bar per fill on stderr. ``on_fill`` is called with each finished fill.
+    ``show``: progress per fill on stderr. ``on_fill`` is called with each finished fill.
     """
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
     fills: list[FillResult] = []
-    bar = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("t = {task.fields[t]:.3f} s"),
-                   TimeElapsedColumn(), console=Console(stderr=True), disable=not show, transient=True)
-    with bar:
-        for k in range(cfg.n_fills):
-            seed = cfg.seed + k
-            task = bar.add_task(f"fill {k + 1}/{cfg.n_fills} settle", total=1.0, t=0.0)
-
-            def progress(stage: str, t: float, t_max: float, task=task, k=k) -> None:
-                bar.update(task, completed=min(t / t_max, 1.0), t=t,
-                           description=f"fill {k + 1}/{cfg.n_fills} {stage}")
-
-            fill = run_fill(cfg, seed, progress if show else None)
-            bar.remove_task(task)
-            fills.append(fill)
-            if on_fill:
-                on_fill(fill)
+    for k in range(cfg.n_fills):
+        fill = run_fill(cfg, cfg.seed + k, show=show, label=f"fill {k + 1}/{cfg.n_fills}")
+        fills.append(fill)
+        if on_fill:
+            on_fill(fill)
     return ReposeResult(fills=tuple(fills), summary=repose_summary([f.heap for f in fills]), e=cfg.e,
                         mu_r=cfg.mu_r, radius=float(max(cfg.psd.radii)), time_step=fills[0].time_step)
