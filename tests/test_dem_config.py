@@ -51,11 +51,11 @@ def test_unit_strings():
     assert d.sweep == pytest.approx(math.pi / 4) and d.log_interval == pytest.approx(0.002)
     assert d.rotation.rpm == pytest.approx(18.45)  # Table 4, sweep 45, tilt 0
     b = validate(BedConfig, {"bin_length": "1 m", "bulk_density": "1.8 g/cm^3", "time_step": "0.01 ms",
-                             "contact": {"soil_soil": {"energy_density": "9 kPa"}},
+                             "contact": {"soil_soil": {"cohesion_energy_density": "9 kPa"}},
                              "psd": {"kind": "table", "classes": [["12 mm", 0.25], ["8 mm", 0.75]]}})
     assert b.bin_length == 1.0 and b.bulk_density == pytest.approx(1800.0)
     assert b.time_step == pytest.approx(1e-5)
-    assert b.contact.soil_soil.energy_density == pytest.approx(9000.0)
+    assert b.contact.soil_soil.cohesion_energy_density == pytest.approx(9000.0)
     assert b.psd.radii == pytest.approx((0.008, 0.012))  # sorted
     r = validate(ReposeConfig, {"lift_speed": "0.5 m/s", "tray_height": "2.25 cm", "target_angle": 29})
     assert r.lift_speed == pytest.approx(0.5) and r.tray_height == pytest.approx(0.0225)
@@ -172,9 +172,10 @@ def test_table2_defaults():
     assert (c.soil.poisson, c.steel.poisson) == (0.3, 0.3)
     assert c.soil.yield_strength == 1e7
     ss, st = c.soil_soil, c.soil_steel
-    assert (ss.restitution, ss.friction, ss.rolling_friction, ss.energy_density) == (0.1, 0.7, 0.28, 9000.0)
-    assert (st.friction, st.rolling_friction, st.energy_density) == (0.5, 0.05, 3700.0)
-    assert (c.damping_factor, c.stiffness_factor) == (0.0, 1.0)
+    assert (ss.restitution, ss.friction, ss.rolling_friction, ss.cohesion_energy_density) == (0.1, 0.7, 0.28, 9000.0)
+    assert (st.friction, st.rolling_friction, st.cohesion_energy_density) == (0.5, 0.05, 3700.0)
+    assert (c.soil_soil.damping_factor, c.soil_soil.stiffness_factor) == (0.0, 1.0)
+    assert (c.soil_steel.damping_factor, c.soil_steel.stiffness_factor) == (0.0, 1.0)
     b = BedConfig()
     assert (b.bin_length, b.bin_width, b.bin_depth, b.bulk_density) == (4.0, 1.5, 0.3, 1860.0)
     assert b.particle_count == pytest.approx(359188, rel=0.005)  # the paper's count
@@ -208,8 +209,10 @@ def test_disc_inertia_closed_form_against_quadrature():
 
 
 def _config_models():
+    # the bases Material and PairParams have required fields; their subclasses give every default
     return [obj for _, obj in inspect.getmembers(cfg, inspect.isclass)
-            if issubclass(obj, BaseModel) and obj.__module__ == cfg.__name__]
+            if issubclass(obj, BaseModel) and obj.__module__ == cfg.__name__
+            and obj not in (cfg.Material, cfg.PairParams)]
 
 
 def test_every_default_is_documented_and_the_docs_give_the_default():

@@ -49,8 +49,8 @@ def test_quick_preset_matches_example_file():
     # the documented scaling: Y and both xi by the same factor, so 2 pi xi / (5 Y) is kept
     default = load_scenario(EXAMPLES / "paper.toml").contact
     ratio = cfg.contact.soil.yield_strength / default.soil.yield_strength
-    assert math.isclose(cfg.contact.soil_soil.energy_density / default.soil_soil.energy_density, ratio)
-    assert math.isclose(cfg.contact.soil_steel.energy_density / default.soil_steel.energy_density, ratio)
+    assert math.isclose(cfg.contact.soil_soil.cohesion_energy_density / default.soil_soil.cohesion_energy_density, ratio)
+    assert math.isclose(cfg.contact.soil_steel.cohesion_energy_density / default.soil_steel.cohesion_energy_density, ratio)
     assert QUICK["kind"] == "repose"
 
 

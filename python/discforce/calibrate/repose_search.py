@@ -69,7 +69,7 @@ SHORT = {v: k for k, v in ALIASES.items()}
 DIRECTION = {
     "contact.soil_soil.rolling_friction": +1,
     "contact.soil_soil.friction": +1,
-    "contact.soil_soil.energy_density": +1,
+    "contact.soil_soil.cohesion_energy_density": +1,
 }
 # search bounds (choice: the physically sensible part of each field's allowed range)
 BOUNDS = {

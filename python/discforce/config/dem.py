@@ -45,7 +45,7 @@ from discforce.config.schema import (
 )
 
 __all__ = [
-    "Material", "Soil", "Steel", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
+    "Material", "SoilMaterial", "SteelMaterial", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
     "MonoPsd", "TablePsd", "Psd", "BedStages", "BedConfig",
     "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "DiscRunConfig",
     "HeapFit", "ReposeConfig", "Scenario", "load_scenario", "scenario_from_dict",
@@ -114,7 +114,7 @@ class Material(Model):
     yield_strength: Pressure(0.0, 1e12, lo_open=True)
 
 
-class Soil(Material):
+class SoilMaterial(Material):
     """The soil particles' material (Table 2; Y is not in the paper)."""
 
     density: Density(0.0, 3e4) = _param("2600 kg/m^3", "rho_s, solid density of the particles.",
@@ -127,7 +127,7 @@ class Soil(Material):
         "parameter.", "choice: not in Table 2; the value of the LIGGGHTS comparison decks")
 
 
-class Steel(Material):
+class SteelMaterial(Material):
     """The tool's, bin's and test rig's material (Table 2; Y is not in the paper)."""
 
     density: Density(0.0, 3e4) = _param("7861 kg/m^3", "rho (tool inertia of a free disc).", T2)
@@ -139,12 +139,22 @@ class Steel(Material):
 
 
 class PairParams(Model):
-    """Parameters of a material pair: e, mu, mu_r, xi (J/m^3)."""
+    """Parameters of a material pair: e, mu, mu_r, xi (J/m^3), n_k, n_c.
+
+    ``cohesion_energy_density`` xi is not a continuum cohesion c (Pa): the linear cohesion force of a
+    contact is F_c = xi A with A = pi a^2 the area of the contact circle (eq. 35). Codes differ in the
+    area they multiply xi by; a value taken from another code must be converted to this convention.
+    """
 
     restitution: Number(0.0, 1.0, lo_open=True)
     friction: Number(0.0, 10.0)
     rolling_friction: Number(0.0, 10.0)
-    energy_density: Pressure(0.0, 1e9)
+    cohesion_energy_density: Pressure(0.0, 1e9)
+    damping_factor: Number(0.0, 10.0) = _param(
+        0.0, "n_c, normal damping factor (eq. 27); 0 leaves the restitution to the hysteresis alone.",
+        SPEC)
+    stiffness_factor: Number(0.0, 10.0, lo_open=True) = _param(
+        1.0, "n_k, tangential stiffness factor: k_t = n_k K1 (eq. 26).", SPEC)
 
 
 class SoilSoil(PairParams):
@@ -154,7 +164,7 @@ class SoilSoil(PairParams):
     friction: Number(0.0, 10.0) = _param(0.7, "mu, soil-soil.", T2)
     rolling_friction: Number(0.0, 10.0) = _param(0.28, "mu_r, soil-soil (EDEM type A, eq. 32).",
                                                  f"{T2}, calibrated")
-    energy_density: Pressure(0.0, 1e9) = _param("9000 J/m^3", "xi, cohesion energy density (eq. 35).",
+    cohesion_energy_density: Pressure(0.0, 1e9) = _param("9000 J/m^3", "xi, cohesion energy density (eq. 35).",
                                                 f"{T2}, direct shear test")
 
 
@@ -166,22 +176,17 @@ class SoilSteel(PairParams):
         "impact on steel, so the soil-soil value, as in the LIGGGHTS comparison decks")
     friction: Number(0.0, 10.0) = _param(0.5, "mu, soil-steel.", T2)
     rolling_friction: Number(0.0, 10.0) = _param(0.05, "mu_r, soil-steel.", T2)
-    energy_density: Pressure(0.0, 1e9) = _param("3700 J/m^3", "xi, adhesion energy density soil-tool.",
+    cohesion_energy_density: Pressure(0.0, 1e9) = _param("3700 J/m^3", "xi, adhesion energy density soil-tool.",
                                                 f"{T2}, direct shear test")
 
 
 class ContactParams(Model):
     """Materials and pair parameters of the contact law (DEM spec, 'Contact law')."""
 
-    soil: Soil = _section(Soil, "Soil particles' material.")
-    steel: Steel = _section(Steel, "Tool, bin and rig material.")
+    soil: SoilMaterial = _section(SoilMaterial, "Soil particles' material.")
+    steel: SteelMaterial = _section(SteelMaterial, "Tool, bin and rig material.")
     soil_soil: SoilSoil = _section(SoilSoil, "Soil-soil pair.")
     soil_steel: SoilSteel = _section(SoilSteel, "Soil-steel pair.")
-    damping_factor: Number(0.0, 10.0) = _param(
-        0.0, "n_c, normal damping factor (eq. 27); 0 leaves the restitution to the hysteresis alone.",
-        SPEC)
-    stiffness_factor: Number(0.0, 10.0, lo_open=True) = _param(
-        1.0, "n_k, tangential stiffness factor: k_t = n_k K1 (eq. 26).", SPEC)
 
 
 # ---------------------------------------------------------------- particle size distribution

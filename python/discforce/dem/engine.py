@@ -39,8 +39,8 @@ def materials_and_pairs(contact: ContactParams) -> tuple[list[dict], list[tuple[
                 "yield_strength": m.yield_strength}
 
     def pair(p):
-        return {"e": p.restitution, "mu": p.friction, "mu_r": p.rolling_friction, "cohesion": p.energy_density,
-                "n_k": contact.stiffness_factor, "n_c": contact.damping_factor}
+        return {"e": p.restitution, "mu": p.friction, "mu_r": p.rolling_friction, "cohesion": p.cohesion_energy_density,
+                "n_k": p.stiffness_factor, "n_c": p.damping_factor}
 
     # steel-steel never touches (bodies do not collide with each other) but the table must be complete
     steel_steel = {"e": 0.5, "mu": 0.2, "mu_r": 0.0, "cohesion": 0.0, "n_k": 1.0, "n_c": 0.0}

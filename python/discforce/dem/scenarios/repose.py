@@ -78,7 +78,7 @@ from typing import Any, Callable
 import numpy as np
 
 from discforce.config.constants import G
-from discforce.config.dem import ReposeConfig, Soil, SoilSoil, SoilSteel, psd_mean_volume
+from discforce.config.dem import ReposeConfig, SoilMaterial, SoilSoil, SoilSteel, psd_mean_volume
 from discforce.dem.engine import SOIL, STEEL, Shape, World, build_world
 from discforce.dem.runner import Runner, RunState
 from discforce.dem.post.heap_angle import HeapAngle, ReposeSummary, heap_angle, repose_summary
@@ -103,9 +103,9 @@ QUICK: dict[str, Any] = {
     "kind": "repose",
     "psd": {"kind": "mono", "radius": "6 mm"},
     "contact": {
-        "soil": {"yield_strength": round(Soil().yield_strength * QUICK_Y_FACTOR, 9)},
-        "soil_soil": {"energy_density": round(SoilSoil().energy_density * QUICK_Y_FACTOR, 9)},
-        "soil_steel": {"energy_density": round(SoilSteel().energy_density * QUICK_Y_FACTOR, 9)},
+        "soil": {"yield_strength": round(SoilMaterial().yield_strength * QUICK_Y_FACTOR, 9)},
+        "soil_soil": {"cohesion_energy_density": round(SoilSoil().cohesion_energy_density * QUICK_Y_FACTOR, 9)},
+        "soil_steel": {"cohesion_energy_density": round(SoilSteel().cohesion_energy_density * QUICK_Y_FACTOR, 9)},
     },
     "fill_solid_fraction": 0.48,
 }
