@@ -185,8 +185,8 @@ def test_heap_forms_steeper_with_rolling_friction_and_is_deterministic(dem_cli, 
     conf = tmp_path / "tiny.toml"
     conf.write_text('kind = "repose"\npsd = { kind = "mono", radius = "8 mm" }\nfill_solid_fraction = 0.48\n'
                     'n_fills = 1\nfill_height = "200 mm"\nsettle_time_max = "0.5 s"\nheap_time_max = "1.5 s"\n'
-                    "[contact.soil]\nyield_strength = 1e5\n[contact.soil_soil]\nenergy_density = 90.0\n"
-                    "[contact.soil_steel]\nenergy_density = 37.0\n")
+                    "[contact.soil]\nyield_strength = 1e5\n[contact.soil_soil]\ncohesion_energy_density = 90.0\n"
+                    "[contact.soil_steel]\ncohesion_energy_density = 37.0\n")
     assert load_scenario(conf) == quick_config(**TINY)
     code = dem_cli(["repose", "--config", str(conf), "--mu-r", "0.1", "--threads", "1", "--json"])
     d = json.loads(capsys.readouterr().out)

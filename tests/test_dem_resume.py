@@ -86,7 +86,7 @@ def test_interrupted_and_killed_run_resumes_bitwise(tmp_path):
 def test_resume_of_a_folder_that_is_not_a_run(tmp_path, capsys):
     from discforce.cli import main
 
-    assert main(["dem", "resume", str(tmp_path)]) == 1
+    assert main(["dem", "resume", str(tmp_path)]) == 2  # a user mistake (README: exit 2)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not a run folder" in err[0]
 

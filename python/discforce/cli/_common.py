@@ -7,6 +7,7 @@ registers them on the one ``app``; no module of the library imports this package
 from __future__ import annotations
 
 import json
+import os
 import math
 from pathlib import Path
 from typing import Any, Callable
@@ -65,3 +66,19 @@ def show_progress(json_out: bool) -> bool:
 
 def default_out(config: Path) -> Path:
     return Path("dem-runs") / config.stem
+
+
+def output_folder(path: Path, option: str = "--out") -> Path:
+    """Create an output folder for a report; a file in the way or a folder that cannot be made is a
+    user mistake (one line, exit 2), not a traceback."""
+    from discforce.errors import ConfigError
+
+    if path.exists() and not path.is_dir():
+        raise ConfigError(option, str(path), "is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(option, str(path), f"cannot create the folder: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise ConfigError(option, str(path), "is not writable")
+    return path

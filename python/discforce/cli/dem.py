@@ -7,9 +7,10 @@
   (:mod:`discforce.dem.scenarios.disc_run`, folder layout in :mod:`discforce.dem.runner`).
 * ``discforce dem resume DIR``: continue a bed or a run from its last checkpoint, exactly.
 
-Exit codes: 0 done; 1 an engine error (one line naming the particle and step; the last checkpoint is
-kept, so the run can be resumed once the cause is fixed); 2 a config error (one line naming the field);
-130 interrupted (a checkpoint was written; the message gives the resume command). A progress bar
+Exit codes: 0 done; 1 an engine or storage error (one line naming the particle and step, or the file;
+the last checkpoint is kept, so the run can be resumed once the cause is fixed); 2 a user mistake (one
+line naming the field, the file or the folder); 130 interrupted by Ctrl-C, 143 by SIGTERM (a checkpoint
+was written; the message gives the resume command). A progress bar
 with the ETA and the particle-steps per second shows when stdout is a terminal (not with --json).
 """
 
@@ -33,10 +34,9 @@ def _err(message: str) -> None:
 
 
 def _guard(fn, folder: Path):
-    """Run ``fn()`` mapping the engine's errors, interrupts and config errors to one line and an exit code."""
+    """Run ``fn()`` mapping the engine's errors, interrupts and storage errors to one line and an exit code."""
     from discforce.dem.engine import DemError, InvalidInputError
-    from discforce.dem.runner import Interrupted
-    from discforce.dem.runner import ResumeError
+    from discforce.dem.runner import Interrupted, ResumeError, StorageError
     from discforce.errors import ConfigError, DiscforceError
 
     try:
@@ -45,18 +45,21 @@ def _guard(fn, folder: Path):
         raise  # the main entry prints it as one line and exits 2
     except Interrupted as exc:
         _err(f"interrupted: {exc}")
-        raise typer.Exit(code=130)
+        raise typer.Exit(code=143 if "SIGTERM" in str(exc) else 130)
     except KeyboardInterrupt:
         _err(f"interrupted; continue from the last checkpoint with: discforce dem resume {folder}")
         raise typer.Exit(code=130)
     except (DemError, InvalidInputError) as exc:
         _err(f"error: engine: {exc} (the last checkpoint in {folder} is kept)")
         raise typer.Exit(code=1)
-    except ResumeError as exc:
+    except (ResumeError, StorageError) as exc:
         _err(f"error: {exc}")
         raise typer.Exit(code=1)
     except DiscforceError as exc:
         _err(f"error: {exc}")
+        raise typer.Exit(code=1)
+    except OSError as exc:  # a file the run needs could not be read or written
+        _err(f"error: {exc.filename or folder}: {exc.strerror or exc}")
         raise typer.Exit(code=1)
 
 

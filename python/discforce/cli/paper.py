@@ -31,7 +31,10 @@ def paper(
     paper's facts beside each model; DEM from --dem-runs or --dem-quick)."""
     from discforce.analytical.paper_report import write_report
 
+    from discforce.cli._common import output_folder
+
     opts = options_from(mode, factors_method)
+    output_folder(out)
     summary = write_report(out, opts, soil)
     runs = list(dem_runs or [])
     if dem_quick:

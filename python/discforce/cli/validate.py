@@ -10,7 +10,7 @@ from typing import List, Optional
 import typer
 from rich.table import Table
 
-from discforce.cli._common import Commands, console as _console
+from discforce.cli._common import Commands, console as _console, output_folder
 from discforce.validate.comparison import analytical_model, options_from, soil_from
 from discforce.errors import ConfigError
 from discforce.validate.measured import COMPONENTS
@@ -41,6 +41,7 @@ def validate_command(
     """Compare model predictions with measured forces: report.html, metrics.json and figures in --out."""
     from discforce.validate.comparison import compare
 
+    output_folder(out)
     err = _console(err=True)
     result, baseline, data = compare(measured=measured, models=models, dem_runs=dem_runs, out=out,
                                      synthetic=synthetic, noise_pct=noise_pct, seed=seed, soil=soil,

@@ -7,6 +7,9 @@ with a folder, writes checkpoints every few minutes of wall time and on Ctrl-C o
 
 A run folder (``discforce dem bed`` or ``discforce dem run``) holds::
 
+    .discforce-run.json  the marker, written first: a run folder of this kind (``--overwrite`` replaces only
+                      a run folder of the same kind, never other files)
+    .lock             the OS file lock of the process working in the folder (its PID inside)
     config.toml       the scenario as given (a byte copy): the folder alone is enough to resume
     run.json          how the run was started: scenario kind, command-line overrides, the config's own
                       folder (relative paths in it are taken from there), an external bed's path
@@ -36,25 +39,32 @@ whose step count equals the loaded world's, so it always resumes from a consiste
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import json
 import os
 import shutil
 import signal
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from discforce.dem.engine import BadCheckpointError, Shape, World, engine_version
-from discforce.errors import DiscforceError
+from discforce.errors import ConfigError, DiscforceError
 
 __all__ = [
-    "RunFolder", "RunState", "Runner", "Interrupted", "ResumeError", "checkpoint_interval", "threads_for",
+    "RunFolder", "RunState", "Runner", "Interrupted", "ResumeError", "NotARunFolderError", "FolderInUseError",
+    "StorageError", "checkpoint_interval", "threads_for",
     "CHECKPOINT_ENV", "STATE_FORMAT",
 ]
 
 STATE_FORMAT = 1
+MARKER = ".discforce-run.json"  # written first: this folder is a run folder, of this kind
+LOCK = ".lock"  # the OS file lock of a run in progress (holds the PID)
+_LOCKS: dict[str, tuple[int, int]] = {}  # folders this process holds: path -> (descriptor, depth)
 CHECKPOINT_ENV = "DISCFORCE_CHECKPOINT_WALL_S"  # overrides the wall-clock checkpoint interval (s)
 
 
@@ -65,6 +75,18 @@ class Interrupted(Exception):
 
 class ResumeError(DiscforceError):
     """A run folder cannot be resumed (missing or inconsistent files); the message says why."""
+
+
+class NotARunFolderError(ConfigError):
+    """A folder given as a run folder is none (a user mistake: exit 2 on the command line)."""
+
+
+class FolderInUseError(ConfigError):
+    """Another process runs in this folder (it holds the folder's lock)."""
+
+
+class StorageError(DiscforceError):
+    """A file of a run could not be written (disk full, permissions); earlier files are kept."""
 
 
 def checkpoint_interval(default_s: float) -> float:
@@ -176,22 +198,104 @@ class RunFolder:
     def summary(self) -> Path:
         return self.path / "summary.json"
 
+    # ------------------------------------------------------------ ownership
+    @property
+    def marker(self) -> Path:
+        return self.path / MARKER
+
+    def kind(self) -> str | None:
+        """The kind of run this folder was made for (its marker file), or None if it is no run folder."""
+        try:
+            return str(json.loads(self.marker.read_text())["kind"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+
+    def acquire(self) -> None:
+        """Hold this folder's lock (an OS file lock, released when the process ends, however it ends);
+        re-entrant within a process. Another process holding it is a :class:`FolderInUseError`."""
+        key = str(self.path.resolve())
+        held = _LOCKS.get(key)
+        if held is not None:
+            _LOCKS[key] = (held[0], held[1] + 1)
+            return
+        try:
+            fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise StorageError(f"{self.path}: cannot open the lock file: {exc.strerror}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
+            os.close(fd)
+            raise FolderInUseError("run folder", str(self.path), f"in use by process {holder} (a run or resume "
+                                   "is going on in it): wait for it to end, or stop it (its checkpoint is kept)") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        _LOCKS[key] = (fd, 1)
+
+    def release(self) -> None:
+        key = str(self.path.resolve())
+        held = _LOCKS.get(key)
+        if held is None:
+            return
+        fd, count = held
+        if count > 1:
+            _LOCKS[key] = (fd, count - 1)
+            return
+        del _LOCKS[key]
+        os.close(fd)  # closing the descriptor releases the lock
+
+    @contextmanager
+    def lock(self):
+        """``with folder.lock():`` hold the folder's lock for the block."""
+        self.acquire()
+        try:
+            yield self
+        finally:
+            self.release()
+
     # ------------------------------------------------------------ creation
     def create(self, config_file: str | Path, info: Mapping[str, Any], overwrite: bool = False) -> None:
-        """Start a new run folder: copy the config as given and write run.json.
+        """Start a new run folder (and hold its lock: the caller releases it): the marker first, then the
+        config as given and run.json.
 
-        An existing, non-empty folder is refused (it may hold a run to resume) unless ``overwrite``."""
+        An existing, non-empty folder is refused (it may hold a run to resume) unless ``overwrite``, and
+        ``overwrite`` replaces only a run folder of the same kind, never other files; a folder another
+        process works in is refused either way."""
         from discforce.errors import ConfigError
 
-        if self.path.exists() and any(self.path.iterdir()):
+        kind = str(info.get("kind"))
+        if self.path.exists() and not self.path.is_dir():
+            raise ConfigError("--out", str(self.path), "is a file, not a folder")
+        if self.path.is_dir() and any(self.path.iterdir()):
+            mine = self.kind()
+            if mine is None:
+                raise ConfigError("--out", str(self.path), "exists, is not empty and is not a run folder: "
+                                  "choose another folder (--overwrite replaces only a run folder)")
             if not overwrite:
                 raise ConfigError("--out", str(self.path), "exists and is not empty: resume it with "
                                   f"'discforce dem resume {self.path}', choose another folder, or add "
                                   "--overwrite")
-            shutil.rmtree(self.path)
-        self.path.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(config_file, self.config)
-        _write_json(self.run_json, {"format": STATE_FORMAT, **info})
+            if mine != kind:
+                raise ConfigError("--out", str(self.path), f"is a {mine} run folder, not a {kind} one: "
+                                  "--overwrite replaces only a run folder of the same kind")
+            self.acquire()
+            for entry in self.path.iterdir():  # everything but the lock, which this process holds
+                if entry.name == LOCK:
+                    continue
+                shutil.rmtree(entry) if entry.is_dir() and not entry.is_symlink() else entry.unlink()
+        else:
+            try:
+                self.path.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise ConfigError("--out", str(self.path), f"cannot create the folder: {exc.strerror}") from None
+            self.acquire()
+        try:
+            _write_json(self.marker, {"kind": kind, "format": STATE_FORMAT})
+            shutil.copyfile(config_file, self.config)
+            _write_json(self.run_json, {"format": STATE_FORMAT, **info})
+        except OSError as exc:
+            raise StorageError(f"{self.path}: cannot write the run folder: {exc.strerror}") from None
 
     def update_info(self, **values: Any) -> None:
         """Add values to run.json."""
@@ -200,20 +304,35 @@ class RunFolder:
     def info(self) -> dict[str, Any]:
         """run.json's content."""
         if not self.run_json.is_file() or not self.config.is_file():
-            raise ResumeError(f"{self.path}: not a run folder (config.toml and run.json expected)")
-        return json.loads(self.run_json.read_text())
+            raise NotARunFolderError("run folder", str(self.path), "not a run folder (config.toml and run.json "
+                                     "expected): give the --out folder of 'discforce dem bed' or 'dem run'")
+        try:
+            return json.loads(self.run_json.read_text())
+        except (OSError, ValueError) as exc:
+            raise NotARunFolderError("run folder", str(self.path), f"run.json is unreadable ({exc})") from None
 
     # ------------------------------------------------------------ checkpoints
     def save(self, world: World, state: RunState, bodies: str) -> None:
-        """Write the engine's checkpoint and the state at the same step, as an atomic pair."""
+        """Write the engine's checkpoint and the state at the same step, as an atomic pair. A failed write
+        (a full disk) leaves the previous pair as it was and raises :class:`StorageError`."""
         new_bin = self.checkpoint_bin.with_name("checkpoint.bin.new")
         new_json = self.checkpoint_json.with_name("checkpoint.json.new")
-        world.save_checkpoint(str(new_bin))
-        _write_json(new_json, {"format": STATE_FORMAT, "engine_version": engine_version(),
-                               "step": int(world.step_count), "time": float(world.time),
-                               "bodies": bodies, "state": state.as_dict()})
-        os.replace(new_bin, self.checkpoint_bin)
-        os.replace(new_json, self.checkpoint_json)
+        try:
+            world.save_checkpoint(str(new_bin))
+            _write_json(new_json, {"format": STATE_FORMAT, "engine_version": engine_version(),
+                                   "step": int(world.step_count), "time": float(world.time),
+                                   "bodies": bodies, "state": state.as_dict()})
+            os.replace(new_bin, self.checkpoint_bin)
+            os.replace(new_json, self.checkpoint_json)
+        except OSError as exc:
+            for p in (new_bin, new_json):
+                try:
+                    p.unlink(missing_ok=True)
+                except OSError:
+                    pass
+            reason = "no space left on the device" if exc.errno == errno.ENOSPC else (exc.strerror or str(exc))
+            raise StorageError(f"{self.path}: checkpoint not written ({reason}); the previous checkpoint is "
+                               "kept") from None
 
     def has_checkpoint(self) -> bool:
         return self.checkpoint_bin.is_file()

@@ -64,7 +64,9 @@ def resume(path: str | Path, *, show: bool = True) -> Any:
     from discforce.dem.runner import RunFolder
 
     folder = RunFolder(path)
-    return scenario(str(folder.info().get("kind"))).resume(folder, show=show)
+    kind = str(folder.info().get("kind"))
+    with folder.lock():
+        return scenario(kind).resume(folder, show=show)
 
 
 def _register_builtin() -> None:

@@ -617,8 +617,11 @@ def start_bed(config_file: str | Path, out: str | Path, *, overwrite: bool = Fal
     folder = RunFolder(out)
     folder.create(config_file, {"kind": "bed", "base_dir": str(Path(config_file).resolve().parent)},
                   overwrite=overwrite)
-    bed, _ = prepare_bed(cfg, folder.path, show=show, checkpoint_every_s=checkpoint_every_s)
-    _drop_checkpoint(folder)
+    try:
+        bed, _ = prepare_bed(cfg, folder.path, show=show, checkpoint_every_s=checkpoint_every_s)
+        _drop_checkpoint(folder)
+    finally:
+        folder.release()
     return bed
 
 

@@ -236,12 +236,12 @@ class Snapshots:
     def write(self, world: World, k: int, t: float) -> None:
         p = write_particles_vtp(self.folder / f"particles_{k:05d}.vtp", world.positions(), world.radii(),
                                 {"velocity": world.velocities(), "id": world.ids()})
-        self.series.add(t, p, part=0)
+        self.series.add(t, Path(p).name, part=0)  # relative to run.pvd, beside it
         if self.disc_vertices is not None:
             pos, q = world.body_pose(DISC)
             v = np.asarray(pos) + self.disc_vertices @ matrix_from_quat(q).T
             d = write_surface_vtp(self.folder / f"disc_{k:05d}.vtp", v, self.disc_triangles)
-            self.series.add(t, d, part=1)
+            self.series.add(t, Path(d).name, part=1)
 
 
 # ---------------------------------------------------------------- the run stage
@@ -405,11 +405,9 @@ def summarize(folder: RunFolder, cfg: DiscRunConfig | None = None) -> dict[str, 
 # ---------------------------------------------------------------- driving a run folder
 
 
-def load_run_config(folder: RunFolder) -> DiscRunConfig:
-    """The run's config: config.toml with run.json's command-line overrides, paths from the original folder."""
-    info = folder.info()
-    data = load_toml(folder.config)
-    overrides = info.get("overrides", {})
+def config_with_overrides(data: dict[str, Any], overrides: Mapping[str, Any], base_dir: str | None) -> DiscRunConfig:
+    """A disc-run config from a TOML table and the command line's overrides (rotation mode, saved bed)."""
+    data = dict(data)
     if overrides.get("rotation"):
         rot = data.get("rotation")
         if not isinstance(rot, dict) or rot.get("mode", "prescribed") != overrides["rotation"]:
@@ -417,10 +415,16 @@ def load_run_config(folder: RunFolder) -> DiscRunConfig:
     if overrides.get("bed"):
         data.pop("bed", None)
         data["bed_file"] = overrides["bed"]
-    cfg = scenario_from_dict(data, base_dir=info.get("base_dir"))
+    cfg = scenario_from_dict(data, base_dir=base_dir)
     if not isinstance(cfg, DiscRunConfig):
         raise ConfigError("kind", getattr(cfg, "kind", None), 'expected "disc-run" (use discforce dem bed for a bed)')
     return cfg
+
+
+def load_run_config(folder: RunFolder) -> DiscRunConfig:
+    """The run's config: config.toml with run.json's command-line overrides, paths from the original folder."""
+    info = folder.info()
+    return config_with_overrides(load_toml(folder.config), info.get("overrides", {}), info.get("base_dir"))
 
 
 def _check_contact(cfg: DiscRunConfig, bed_cfg) -> None:
@@ -491,7 +495,8 @@ def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None 
     """``discforce dem run``: a disc run in the run folder ``out``; returns the summary.
 
     ``rotation`` ("prescribed" | "free") overrides the config's mode; ``bed`` uses a saved bed instead of
-    the config's inline bed or bed_file. Both are kept in run.json, so a resume applies them again."""
+    the config's inline bed or bed_file. Both are kept in run.json, so a resume applies them again.
+    Everything is validated before the folder is touched, so a bad input leaves nothing behind."""
     from discforce.dem.runner import checkpoint_interval
 
     src = Path(config_file)
@@ -499,24 +504,23 @@ def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None 
         raise ConfigError("file", str(src), "no such file")
     if rotation not in (None, "prescribed", "free"):
         raise ConfigError("--rotation", rotation, "prescribed or free")
+    if bed is not None:
+        try:
+            Bed.load(bed, need_checkpoint=True)
+        except ConfigError as exc:
+            raise ConfigError("--bed", str(bed), exc.allowed) from None
     folder = RunFolder(out)
     overrides = {"rotation": rotation, "bed": str(Path(bed).resolve()) if bed is not None else None}
-    # validate before creating the folder, so a bad config leaves nothing behind
     data_dir = str(src.resolve().parent)
-    _validate_only(src, overrides, data_dir)
-    folder.create(src, {"kind": "disc-run", "base_dir": data_dir, "overrides": overrides}, overwrite=overwrite)
-    cfg = load_run_config(folder)
+    cfg = config_with_overrides(load_toml(src), overrides, data_dir)
+    if cfg.bed_file is not None:
+        Bed.load(cfg.bed_file)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    return _fresh(folder, cfg, show, every)
-
-
-def _validate_only(src: Path, overrides: Mapping[str, Any], base_dir: str) -> None:
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as tmp:
-        f = RunFolder(tmp)
-        f.create(src, {"kind": "disc-run", "base_dir": base_dir, "overrides": dict(overrides)}, overwrite=True)
-        load_run_config(f)
+    folder.create(src, {"kind": "disc-run", "base_dir": data_dir, "overrides": overrides}, overwrite=overwrite)
+    try:
+        return _fresh(folder, load_run_config(folder), show, every)
+    finally:
+        folder.release()
 
 
 def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: float | None = None) -> dict[str, Any]:
