@@ -50,7 +50,7 @@ class Operation(Model):
     tilt: Angle(-20.0, 40.0) = 0.0
     depth: Length(0.0, None) = 0.067
     speed: Speed(0.0, 50.0) = 2.0 / 3.6
-    rpm: Number(0.0, 1000.0) | None = None
+    rpm: Number(0.0, 1000.0, dimension="angular_speed", unit="rpm") | None = None
     speed_ratio: Number(0.0, 10.0) | None = None
     predict_rotation: bool = False
 
@@ -76,7 +76,7 @@ class Options(Model):
     # inertia term speed: V sin(beta) (paper's A_5 carries sin beta) squared, or V^2 (no sweep factor)
     inertia_speed: Literal["normal", "forward"] = "normal"
     # bearing friction torque opposing the spin, for rotation prediction (N m)
-    bearing_torque: Number(0.0, 1e4) = 0.0
+    bearing_torque: Number(0.0, 1e4, dimension="torque", unit="N.m") = 0.0
     # beyond the paper, off in paper mode
     scrubbing: bool = False
     scrub_coefficient: Number(0.0, 10.0) | None = None  # K_s; None: 1 - sin(phi) (Jaky 1944)

@@ -27,13 +27,42 @@ repose.commands.register(_dem_app)
 app.add_typer(_dem_app, name="dem")
 
 
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import version
+
+        from discforce.dem import engine_version
+
+        typer.echo(f"discforce {version('discforce')} (engine {engine_version()})")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="Print the version and exit.")) -> None:
+    """Soil forces on a no-till disc seeder blade: semi-analytical model and DEM."""
+
+
+# click's UsageError (bad option, missing argument, a value of the wrong type), reached through typer's
+# public BadParameter whatever click typer bundles
+_USAGE_ERROR = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The ``discforce`` command. Every user mistake is one line ``error: ...`` and exit code 2."""
     try:
-        app(args=argv, standalone_mode=True)
+        code = app(args=argv, standalone_mode=False)
     except ConfigError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
-    except SystemExit as exc:  # typer/click exit codes (2 for usage errors)
-        return int(exc.code or 0)
-    return 0
-
+    except _USAGE_ERROR as exc:  # a bad option, a missing argument, a number that is none
+        message = " ".join(exc.format_message().split())
+        hint = f" (see: discforce {exc.ctx.command_path.partition(' ')[2]} --help)".replace("  ", " ") if exc.ctx else ""
+        typer.echo(f"error: {message}{hint}", err=True)
+        return 2
+    except typer.Abort:
+        typer.echo("interrupted", err=True)
+        return 130
+    except typer.Exit as exc:
+        return int(exc.exit_code or 0)
+    return int(code or 0)

@@ -82,3 +82,20 @@ def output_folder(path: Path, option: str = "--out") -> Path:
     if not os.access(path, os.W_OK):
         raise ConfigError(option, str(path), "is not writable")
     return path
+
+
+def threads_option():
+    return typer.Option(None, "--threads", help="Worker threads (default: the config's, else all cores; the "
+                        "results are the same for any number).")
+
+
+def use_threads(threads: int | None) -> None:
+    """Apply --threads to every run of this process (through $DISCFORCE_THREADS, read by the runner)."""
+    from discforce.dem.runner import THREADS_ENV
+    from discforce.errors import ConfigError
+
+    if threads is None:
+        return
+    if not 1 <= threads <= 4096:
+        raise ConfigError("--threads", threads, "allowed range 1 <= threads <= 4096")
+    os.environ[THREADS_ENV] = str(threads)

@@ -92,22 +92,27 @@ def predict(
 ):
     """Draught, vertical and side force on the disc for one setting."""
     from discforce.analytical.model import predict as run
-    from discforce.analytical.presets import soil_preset
+    from discforce.analytical.presets import load_soil
 
     op = _operation(sweep, tilt, depth, speed, rpm)
     opts = options_from(mode, factors_method, active_ratio=active_ratio, bearing_torque=bearing_torque,
                     scrubbing=scrubbing)
-    p = run(op, soil_preset(soil), None, opts)
+    soil_obj, soil_from = load_soil(soil)
+    p = run(op, soil_obj, None, opts)
     keys = ["draught_N", "vertical_N", "side_N", "resultant_N", "rpm", "chord_m", "active_length_m",
             "b_z_m", "a_x_m", "delta_x_deg", "delta_z_deg"]
     d = p.to_dict()
     out = {k: d[k] for k in keys} | {"rpm_source": p.rpm_source, "active_rule": p.active_rule,
-                                     "factors": p.factors, "inputs": p.inputs}
+                                     "factors": p.factors, "inputs": p.inputs, "soil_sources": soil_from}
     if json_out:
         echo_json(out)
         return
     print_pairs(f"sweep {op.sweep_deg:g} deg, tilt {op.tilt_deg:g} deg, depth {op.depth * 1000:g} mm, "
                  f"{op.speed * 3.6:g} km/h ({opts.factors} factors, {opts.mode} mode)",
                  [(k, f"{d[k]:.4g}") for k in keys] + [("rpm source", p.rpm_source), ("active part", p.active_rule)])
+    by_source: dict[str, list[str]] = {}
+    for name, source in soil_from.items():
+        by_source.setdefault(source, []).append(name)
+    typer.echo("soil: " + "; ".join(f"{', '.join(names)} from {source}" for source, names in by_source.items()))
 
 

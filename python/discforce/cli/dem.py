@@ -24,7 +24,7 @@ from typing import Any, Optional
 
 import typer
 
-from discforce.cli._common import Commands, default_out as _default_out, show_progress as _show
+from discforce.cli._common import Commands, default_out as _default_out, show_progress as _show, threads_option, use_threads
 
 commands = Commands()
 
@@ -96,8 +96,10 @@ def bed_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print the bed report as JSON."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Prepare a soil-bin bed: fill, settle, compact, release, relax; save bed.bin and bed.json."""
+    use_threads(threads)
     from discforce.dem.scenarios.bed import start_bed
 
     folder = out if out is not None else _default_out(config)
@@ -119,8 +121,10 @@ def run_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Tow a disc through a bed; log forces, snapshots; write the steady-state summary."""
+    use_threads(threads)
     from discforce.dem.scenarios.disc_run import start_run
 
     folder = out if out is not None else _default_out(config)
@@ -137,8 +141,10 @@ def run_cmd(
 def resume_cmd(
     folder: Path = typer.Argument(..., help="A run folder of 'discforce dem bed' or 'discforce dem run'."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary (or bed report) as JSON."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Continue a bed or a disc run from its last checkpoint; the result is the same as without the stop."""
+    use_threads(threads)
     from discforce.dem import resume
 
     t0 = time.perf_counter()

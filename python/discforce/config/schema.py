@@ -75,14 +75,22 @@ def Density(lo=0.0, hi=None):
     return Annotated[float, _bounded("density", lo, hi, True, True, "kg/m^3", 1.0)]
 
 
-def Number(lo=None, hi=None, lo_open=False, hi_open=False, dimension="dimensionless"):
+def Number(lo=None, hi=None, lo_open=False, hi_open=False, dimension="dimensionless", unit: str | None = None):
+    """A number in the field's own unit ``unit`` (e.g. rpm, N m): a bare number, or, for a
+    ``dimension`` other than dimensionless, a "value unit" string converted to ``unit``."""
+    from discforce.config.units import unit_scale
+
+    scale = unit_scale(unit) if unit else 1.0
+
     def check(value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
             raise ValueError("expected a number")
         try:
             x = float(value)
         except ValueError as exc:
-            raise ValueError(f"cannot read {value!r} as a number") from exc
+            if dimension == "dimensionless":
+                raise ValueError(f"cannot read {value!r} as a number") from exc
+            x = parse_quantity(value, dimension) / scale
         if not math.isfinite(x):
             raise ValueError("must be a finite number")
         ok = True

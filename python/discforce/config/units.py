@@ -46,6 +46,11 @@ _UNITS: dict[str, tuple[str, float]] = {
 _QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\s].*?)?\s*$")
 
 
+def unit_scale(unit: str) -> float:
+    """SI value of one ``unit`` (e.g. 'rpm' -> 2 pi / 60 rad/s)."""
+    return _UNITS[unit.strip().lower().replace(" ", "")][1]
+
+
 def parse_quantity(value: object, dimension: str) -> float:
     """Convert a number or a "value unit" string to SI for the given dimension.
 

@@ -58,7 +58,7 @@ from discforce.errors import ConfigError, DiscforceError
 __all__ = [
     "RunFolder", "RunState", "Runner", "Interrupted", "ResumeError", "NotARunFolderError", "FolderInUseError",
     "StorageError", "checkpoint_interval", "threads_for",
-    "CHECKPOINT_ENV", "STATE_FORMAT",
+    "CHECKPOINT_ENV", "THREADS_ENV", "STATE_FORMAT",
 ]
 
 STATE_FORMAT = 1
@@ -103,8 +103,21 @@ def checkpoint_interval(default_s: float) -> float:
     return s
 
 
+THREADS_ENV = "DISCFORCE_THREADS"  # worker threads for every run of this process (the CLI's --threads)
+
+
 def threads_for(requested: int | None) -> int:
-    """Worker threads: the config's, else all cores (results do not depend on it)."""
+    """Worker threads: $DISCFORCE_THREADS (set by ``--threads``), else the config's, else all cores.
+    Results do not depend on it (the step is deterministic for any thread count)."""
+    env = os.environ.get(THREADS_ENV, "").strip()
+    if env:
+        try:
+            n = int(env)
+        except ValueError:
+            n = 0
+        if not 1 <= n <= 4096:
+            raise ConfigError(THREADS_ENV, env, "allowed range 1 <= threads <= 4096 (a whole number)")
+        return n
     return int(requested) if requested else max(1, os.cpu_count() or 1)
 
 

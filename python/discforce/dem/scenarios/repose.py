@@ -80,7 +80,7 @@ import numpy as np
 from discforce.config.constants import G
 from discforce.config.dem import ReposeConfig, SoilMaterial, SoilSoil, SoilSteel, psd_mean_volume
 from discforce.dem.engine import SOIL, STEEL, Shape, World, build_world
-from discforce.dem.runner import Runner, RunState
+from discforce.dem.runner import Runner, RunState, threads_for
 from discforce.dem.post.heap_angle import HeapAngle, ReposeSummary, heap_angle, repose_summary
 
 __all__ = [
@@ -304,7 +304,7 @@ def build_rig(cfg: ReposeConfig, seed: int) -> Rig:
     ceiling = max(top, pipe_top) + cfg.lift_height + 0.05
     half = CATCH_HALF_WIDTH + 0.05
     world = build_world(cfg.contact, (-half, -half, tray_top - CATCH_DEPTH - 0.05), (half, half, ceiling),
-                        threads=cfg.threads or os.cpu_count() or 1)
+                        threads=threads_for(cfg.threads))
     fixed = {"kind": "fixed"}
     ident = (1.0, 0.0, 0.0, 0.0)
     tray = Shape.solid_cylinder(cfg.tray_radius, cfg.tray_height, True, True)
