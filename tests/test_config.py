@@ -36,7 +36,7 @@ def test_replace_keeps_stored_si_values():
 def test_unknown_key_and_range_errors_name_the_field():
     with pytest.raises(ConfigError, match=r"^cohesoin = .*unknown key"):
         validate(Soil, {"cohesoin": 1})
-    with pytest.raises(ConfigError, match=r"^phi = 60: allowed range 0 deg < value < 50 deg"):
+    with pytest.raises(ConfigError, match=r"^phi = 60: allowed range 0.1 deg <= value < 50 deg"):
         validate(Soil, {"phi": 60})
     with pytest.raises(ConfigError, match=r"^delta .*phi"):
         validate(Soil, {"phi": 30, "delta": 35})

@@ -17,3 +17,8 @@ class ConfigError(DiscforceError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"{field} = {value!r}: {allowed}")
+
+
+class ModelDomainError(DiscforceError, ValueError):
+    """Inputs valid one by one lie outside a method's domain together (e.g. a planar wedge with
+    rake + delta + phi >= 180 deg); the message says which method applies instead."""

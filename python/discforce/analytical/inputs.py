@@ -19,7 +19,9 @@ class Soil(Model):
     bulk_density: Density(0.0, 3000.0) = 1860.0
     cohesion: Pressure(0.0, 1e6) = 0.0  # c (Pa)
     adhesion: Pressure(0.0, 1e6) = 0.0  # c_a (Pa)
-    phi: Angle(0.0, 50.0, lo_open=True, hi_open=True) = 35.0  # internal friction angle (rad inside)
+    # internal friction angle (rad inside); from 0.1 deg: below it the factors equal their phi = 0 limits
+    # to 0.2 % and the characteristics solver loses precision (found by tests/test_fuzz_inputs.py)
+    phi: Angle(0.1, 50.0, lo_open=False, hi_open=True) = 35.0
     delta: Angle(0.0, 50.0, lo_open=False, hi_open=True) = 26.57  # soil-metal friction angle
     surcharge: Pressure(0.0, 1e6) = 0.0  # q (Pa)
 

@@ -54,6 +54,8 @@ from typing import Literal
 
 from scipy.optimize import brentq, minimize_scalar
 
+from discforce.errors import ModelDomainError
+
 __all__ = ["Factors", "factors", "planar_factors_at", "coulomb_kp", "planar_beta_n_gamma"]
 
 _DEG = math.pi / 180.0
@@ -176,7 +178,7 @@ def _factors_cached(phi, delta, rake, method, minimise, w) -> Factors:
 def _planar(phi: float, delta: float, alpha: float, w) -> Factors:
     upper = math.pi - alpha - delta - phi  # sin(alpha + delta + beta + phi) > 0
     if upper <= 1e-9:
-        raise ValueError(f"rake = {alpha!r} rad ({alpha / _DEG:g} deg): the planar wedge has no finite "
+        raise ModelDomainError(f"rake = {alpha!r} rad ({alpha / _DEG:g} deg): the planar wedge has no finite "
                          "solution when rake + delta + phi >= 180 deg; use method='curved'")
 
     def total(beta):

@@ -107,6 +107,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from discforce.errors import ModelDomainError
+
 __all__ = [
     "NoStressField",
     "rankine_kp",
@@ -131,7 +133,11 @@ NET_RATIO = 1.08  # geometric spacing of the alpha lines of the regularised weig
 NET_RANGE = (1e-3, 1e4)  # their first and last start, in units of q/gamma
 
 
-class NoStressField(ValueError):
+JUMP_TOL = 1e-7  # rad: a jump this close to the wall angle at the ray theta_d = mu is a root at the bracket's
+# end lost to round-off (seen at rake + delta = 90 deg with phi = 35 deg, where g(mu) = -3e-9 rad)
+
+
+class NoStressField(ModelDomainError):
     """No admissible field of the constructions used here exists for these angles (small rakes with
     rough walls: the wall lies inside the angle of the Rankine zone and the wall friction cannot be
     mobilised by a single discontinuity)."""
@@ -249,7 +255,14 @@ def weightless_wall(phi: float, delta: float, alpha: float, q: float = 1.0, c: f
         if g(lo) > 0.0:
             raise NoStressField("weightless_wall: no discontinuity turns the stresses far enough "
                                 f"(rake {math.degrees(alpha):g} deg)")
-        th = brentq(g, lo, mu, xtol=1e-15, rtol=1e-15)
+        g_mu = g(mu)
+        if g_mu < 0.0:
+            if g_mu < -JUMP_TOL:
+                raise NoStressField("weightless_wall: no discontinuity turns the stresses far enough "
+                                    f"(rake {math.degrees(alpha):g} deg)")
+            th = mu
+        else:
+            th = brentq(g, lo, mu, xtol=1e-15, rtol=1e-15)
         if th >= alpha:
             raise NoStressField(f"the discontinuity ({math.degrees(th):g} deg) would lie beyond the wall "
                                 f"(rake {math.degrees(alpha):g} deg)")

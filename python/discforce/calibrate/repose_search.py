@@ -181,14 +181,8 @@ def _set(model: BaseModel, parts: list[str], value: float, full: str) -> BaseMod
     data[head] = SI(new) if isinstance(new, float) else new
     try:
         return type(model).model_validate(data)
-    except Exception as exc:  # pydantic ValidationError -> a ConfigError naming the dotted field
-        from pydantic import ValidationError
-
-        if not isinstance(exc, ValidationError):
-            raise
-        err = exc.errors()[0]
-        msg = err["msg"].removeprefix("Value error, ")
-        raise ConfigError(full, value, msg) from None
+    except ConfigError as exc:  # name the dotted parameter, keep the allowed range
+        raise ConfigError(full, value, exc.allowed) from None
 
 
 def round_value(x: float, digits: int = SIG_DIGITS) -> float:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import typer
 
 from discforce.cli import analytical, dem, paper, repose, validate
-from discforce.errors import ConfigError
+from discforce.errors import ConfigError, DiscforceError
 
 app = typer.Typer(
     add_completion=False,
@@ -55,6 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
+    except DiscforceError as exc:  # a model outside its domain for these inputs (a ValueError), or a failure
+        typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
+        return 2 if isinstance(exc, ValueError) else 1
     except _USAGE_ERROR as exc:  # a bad option, a missing argument, a number that is none
         message = " ".join(exc.format_message().split())
         hint = f" (see: discforce {exc.ctx.command_path.partition(' ')[2]} --help)".replace("  ", " ") if exc.ctx else ""

@@ -30,7 +30,7 @@ def factors(
     from discforce.config.schema import Angle, Model
 
     class _Args(Model):
-        phi: Angle(0.0, 50.0, lo_open=True, hi_open=True)
+        phi: Angle(0.1, 50.0, lo_open=False, hi_open=True)  # as the soil's phi (analytical.inputs)
         delta: Angle(0.0, 50.0, hi_open=True)
         rake: Angle(0.0, 180.0, lo_open=True, hi_open=True)
 

@@ -63,13 +63,10 @@ def _replace_top(cfg: Any, option: str, name: str, value: Any) -> Any:
 
     data = {k: (SI(v) if isinstance(v, float) else v) for k in type(cfg).model_fields for v in [getattr(cfg, k)]}
     data[name] = value
-    from pydantic import ValidationError
-
     try:
         return type(cfg).model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        raise ConfigError(option, value, err["msg"].removeprefix("Value error, ")) from None
+    except ConfigError as exc:
+        raise ConfigError(option, value, exc.allowed) from None
 
 
 @commands("repose")

@@ -144,6 +144,21 @@ class Model(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
 
+    def __init__(self, **data: Any) -> None:
+        """``Operation(sweep=95)`` raises the same one-line ConfigError as a config file would (the Python
+        API and the files share one error contract), not pydantic's ValidationError."""
+        try:
+            super().__init__(**data)
+        except ValidationError as exc:
+            raise _first_error(exc, "") from None
+
+    @classmethod
+    def model_validate(cls, obj: Any, *args: Any, **kwargs: Any):
+        try:
+            return super().model_validate(obj, *args, **kwargs)
+        except ValidationError as exc:
+            raise _first_error(exc, "") from None
+
     def replace(self, **changes: Any):
         """A copy with some fields changed, validated like the original."""
         return validate(type(self), {**_as_stored(self.model_dump()), **changes})
@@ -155,13 +170,18 @@ M = TypeVar("M", bound=BaseModel)
 def validate(model: type[M], data: dict[str, Any], where: str = "") -> M:
     """Build ``model`` from ``data``; turn the first pydantic error into a one-line ConfigError."""
     try:
-        return model.model_validate(data)
+        return BaseModel.model_validate.__func__(model, data)
     except ValidationError as exc:
         raise _first_error(exc, where) from None
 
 
 def _first_error(exc: ValidationError, where: str) -> ConfigError:
     err = exc.errors()[0]
+    inner = err.get("ctx", {}).get("error")
+    if isinstance(inner, ConfigError):  # raised by a nested model's own validation: already one line
+        path = [where] if where else []
+        path += [str(p) for p in err["loc"] if p != "__root__"] + [inner.field]
+        return ConfigError(".".join(p for p in path if p and p != "(root)"), inner.value, inner.allowed)
     field = ".".join(str(p) for p in err["loc"]) or "(root)"
     if where:
         field = f"{where}.{field}"

@@ -86,6 +86,10 @@ def compare(*, measured: Path | None = None, models: str = "analytical", dem_run
         wanted.append("dem")
     if synthetic and measured is not None:
         raise ConfigError("--synthetic", "with --measured", "give either a measured file or --synthetic, not both")
+    if not (math.isfinite(noise_pct) and 0.0 <= noise_pct <= 100.0):
+        raise ConfigError("--noise", noise_pct, "allowed range 0 <= noise <= 100 (% of each force, 1 SD)")
+    if not 0 <= seed < 2**63:
+        raise ConfigError("--seed", seed, "allowed range 0 <= seed < 2^63")
     if curve_points < 0 or curve_points == 1:
         raise ConfigError("--curve-points", curve_points, "0 or at least 2")
     notes: list[str] = []
