@@ -58,12 +58,6 @@ def print_pairs(title: str, rows: list[tuple[str, str]]) -> None:
     Console().print(t)
 
 
-def show_progress(json_out: bool) -> bool:
-    """Progress on stderr: a live bar at a terminal, else a line every half minute (so a batch job's
-    log shows it); stdout stays the result alone."""
-    return True
-
-
 def default_out(config: Path) -> Path:
     return Path("dem-runs") / config.stem
 

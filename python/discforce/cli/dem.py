@@ -10,8 +10,9 @@
 Exit codes: 0 done; 1 an engine or storage error (one line naming the particle and step, or the file;
 the last checkpoint is kept, so the run can be resumed once the cause is fixed); 2 a user mistake (one
 line naming the field, the file or the folder); 130 interrupted by Ctrl-C, 143 by SIGTERM (a checkpoint
-was written; the message gives the resume command). A progress bar
-with the ETA and the particle-steps per second shows when stdout is a terminal (not with --json).
+was written; the message gives the resume command). Progress goes to
+stderr (a live bar with the ETA and particle-steps per second on a terminal, else a line every half
+minute); stdout holds the result alone.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from typing import Any, Optional
 
 import typer
 
-from discforce.cli._common import Commands, default_out as _default_out, show_progress as _show, threads_option, use_threads
+from discforce.cli._common import Commands, default_out as _default_out, threads_option, use_threads
 
 commands = Commands()
 
@@ -104,7 +105,7 @@ def bed_cmd(
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
-    bed = _guard(lambda: start_bed(config, folder, overwrite=overwrite, show=_show(json_out)), folder)
+    bed = _guard(lambda: start_bed(config, folder, overwrite=overwrite, show=True), folder)
     if json_out:
         typer.echo(json.dumps(bed.report, indent=2))
     else:
@@ -130,7 +131,7 @@ def run_cmd(
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
     s = _guard(lambda: start_run(config, folder, rotation=rotation, bed=bed, overwrite=overwrite,
-                                 show=_show(json_out)), folder)
+                                 show=True), folder)
     if json_out:
         typer.echo(json.dumps(s, indent=2))
     else:
@@ -148,7 +149,7 @@ def resume_cmd(
     from discforce.dem import resume
 
     t0 = time.perf_counter()
-    res = _guard(lambda: resume(folder, show=_show(json_out)), folder)
+    res = _guard(lambda: resume(folder, show=True), folder)
     if json_out:
         typer.echo(json.dumps(res if isinstance(res, dict) else res.report, indent=2))
     elif isinstance(res, dict):
