@@ -46,6 +46,18 @@ its band, well within the scatter.
 
 The window's mean and standard deviation are those of the raw samples in it; ``se`` is the standard
 error of the mean, sigma_b / sqrt(K). No steady window (a pure ramp, a record too short) gives ``None``.
+
+Standard error from the autocorrelation
+---------------------------------------
+Force samples a millisecond apart are strongly correlated, so sd / sqrt(n) understates the error of
+their mean. :func:`autocorrelated_standard_error` gives se = sqrt(s^2 tau / n), with s^2 the sample
+variance and tau the integrated autocorrelation time in samples, tau = 1 + 2 sum_{k=1..M} rho_k, where
+rho_k is the sample autocorrelation at lag k (computed by FFT) and M the smallest lag with
+M >= c tau(M), c = 5 (the automatic window of Sokal, "Monte Carlo methods in statistical mechanics",
+1997, section 3): past M the estimates of rho_k are mostly noise, and a window of 5 tau keeps the bias
+below exp(-5) for an exponential decay. For AR(1) noise of lag-1 correlation phi, tau = (1 + phi) /
+(1 - phi) exactly (tests/test_dem_steady_state.py checks the estimate against it). Written here because
+neither numpy nor scipy has it (statsmodels' acf would still need the window).
 """
 
 from __future__ import annotations
@@ -64,6 +76,9 @@ __all__ = [
     "steady_state",
     "engaged_mask",
     "footprint_half_length",
+    "integrated_autocorrelation_time",
+    "autocorrelated_standard_error",
+    "SOKAL_C",
     "DEFAULT_N_BLOCKS",
     "DEFAULT_MIN_FRACTION",
     "DEFAULT_MIN_BLOCKS",
@@ -93,6 +108,39 @@ class SteadyWindow:
 
     def as_dict(self) -> dict[str, float | int | str]:
         return asdict(self)
+
+
+SOKAL_C = 5.0  # window constant of the integrated autocorrelation time (Sokal 1997; module notes)
+
+
+def integrated_autocorrelation_time(y: Sequence[float], c: float = SOKAL_C) -> float:
+    """tau = 1 + 2 sum_{k=1..M} rho_k (in samples) with Sokal's window M >= c tau(M) (module notes).
+
+    A constant series gives 1. A series shorter than its own window (no M < n with M >= c tau(M))
+    gives tau(n - 1): then the record is too short to resolve its correlation, and the value errs low."""
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    if n < 2:
+        return 1.0
+    d = y - y.mean()
+    var = float(d @ d)
+    if var == 0.0:
+        return 1.0
+    size = 1 << (2 * n - 1).bit_length()
+    f = np.fft.rfft(d, size)
+    acf = np.fft.irfft(f * np.conj(f), size)[:n] / var
+    taus = 2.0 * np.cumsum(acf) - 1.0  # tau(M) = 1 + 2 sum_{k=1..M} rho_k, rho_0 = 1
+    ok = np.arange(n) >= c * taus
+    m = int(np.argmax(ok)) if ok.any() else n - 1
+    return max(float(taus[m]), 1.0 / n)
+
+
+def autocorrelated_standard_error(y: Sequence[float], c: float = SOKAL_C) -> float:
+    """Standard error of the mean of a correlated series: sqrt(s^2 tau / n) (module notes)."""
+    y = np.asarray(y, dtype=float)
+    if y.size < 2:
+        return 0.0
+    return math.sqrt(float(y.var(ddof=1)) * integrated_autocorrelation_time(y, c) / y.size)
 
 
 def footprint_half_length(diameter: float, depth: float, sweep: float, thickness: float = 0.0) -> float:
