@@ -5,7 +5,7 @@ examples/tiny.toml runs in a subprocess with checkpoints every 0.2 s of wall tim
 exits 130 and names the resume command) while the bed is being prepared, and, after a first resume, by
 SIGKILL (no goodbye: the last wall-clock checkpoint is all there is) while the disc runs. A second
 ``discforce dem resume`` finishes it. summary.json and forces.csv must equal the uninterrupted run's
-byte for byte.
+byte for byte (summary.json: all but its ``timing``, the wall time, see deterministic_summary).
 """
 
 import json
@@ -23,6 +23,16 @@ from discforce.dem.scenarios.disc_run import start_run
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "examples" / "tiny.toml"
 CLI = [sys.executable, "-c", "import sys; from discforce.cli import main; sys.exit(main())"]
+
+
+def deterministic_summary(folder: Path) -> bytes:
+    """summary.json as it would be written without its ``timing`` object (wall and engine time, the one
+    part that differs between two runs): json.dumps with the indent of write_summary, so equal bytes
+    here are equal bytes of every other line of the file. The timing must be there and positive."""
+    s = json.loads((folder / "summary.json").read_text())
+    timing = s.pop("timing")
+    assert timing["wall_s"] > 0.0 and timing["particle_steps_per_s"] > 0.0
+    return (json.dumps(s, indent=2) + "\n").encode()
 
 
 def _env():
@@ -77,7 +87,7 @@ def test_interrupted_and_killed_run_resumes_bitwise(tmp_path):
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout) == json.loads((run / "summary.json").read_text())
-    assert (run / "summary.json").read_bytes() == (ref / "summary.json").read_bytes()
+    assert deterministic_summary(run) == deterministic_summary(ref)
     assert (run / "forces.csv").read_bytes() == (ref / "forces.csv").read_bytes()
     assert (run / "furrow.csv").read_bytes() == (ref / "furrow.csv").read_bytes()
     assert (run / "snapshots" / "run.pvd").read_bytes() == (ref / "snapshots" / "run.pvd").read_bytes()

@@ -114,6 +114,14 @@ def test_summary_has_the_required_keys_and_records(tiny_run):
     assert {e.part for e in entries} == {0, 1} and all((out / "snapshots" / e.file).is_file() for e in entries)
     assert (out / "furrow.csv").read_text().startswith("y_m,before_m,after_m,change_m")
     assert not (out / "checkpoint.bin").exists()  # a finished run drops its checkpoint
+    # without a window every particle is computed at every step; the timing is the run's own
+    assert s["particle_steps"] == s["steps"] * s["particles"] and s["active_particles_mean"] == s["particles"]
+    assert s["travelling_window"] is None
+    assert s["timing"]["wall_s"] >= s["timing"]["engine_s"] > 0.0
+    assert s["timing"]["particle_steps_per_s"] == pytest.approx(s["particle_steps"] / s["timing"]["wall_s"])
+    assert list(s)[-1] == "timing"  # last in the file: the one part that differs between two runs
+    for k in ("draught", "vertical", "side"):
+        assert s[f"{k}_se_N"] > 0.0 and math.isfinite(s[f"{k}_se_N"])
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):

@@ -2,7 +2,7 @@
 
 * ``discforce dem bed CONFIG [--out DIR]``: prepare a soil-bin bed (kind = "bed"); DIR gets bed.bin and
   bed.json, which a disc run uses through ``bed_file = "DIR"`` or ``--bed DIR``.
-* ``discforce dem run CONFIG [--rotation prescribed|free] [--bed DIR] [--out DIR] [--json]``: a disc run
+* ``discforce dem run CONFIG [--rotation prescribed|free] [--bed DIR] [--window auto|off] [--out DIR] [--json]``: a disc run
   (kind = "disc-run"); DIR gets forces.csv, snapshots/, furrow.csv and summary.json
   (:mod:`discforce.dem.scenarios.disc_run`, folder layout in :mod:`discforce.dem.runner`).
 * ``discforce dem resume DIR``: continue a bed or a run from its last checkpoint, exactly.
@@ -89,6 +89,12 @@ def _print_summary(s: dict[str, Any], folder: Path, wall: float | None) -> None:
     typer.echo(f"  window {s['window_s'][0]:.3f}..{s['window_s'][1]:.3f} s ({s['window_source']}); furrow depth "
                f"{1e3 * (s['furrow']['depth_m'] or 0):.1f} mm, throw {s['throw']['moved']} particles, mean dy "
                f"{1e3 * s['throw']['mean_dy_m']:.1f} mm" + (f"; wall {wall:.1f} s" if wall is not None else ""))
+    if s.get("particle_steps") is not None:
+        timing = s.get("timing") or {}
+        rate = f", {timing['particle_steps_per_s'] / 1e6:.2f} M/s over {timing['wall_s']:.1f} s" if timing else ""
+        typer.echo(f"  {s['particle_steps']:.3e} particle-steps ({s['active_particles_mean']:.0f} particles active "
+                   f"on average{', window ' + s['travelling_window']['mode'] if s.get('travelling_window') else ''})"
+                   f"{rate}")
 
 
 @commands("bed")
@@ -119,6 +125,9 @@ def run_cmd(
                                            "or free (the disc predicts its rpm); default: the config's."),
     bed: Optional[Path] = typer.Option(None, "--bed", help="A saved bed (folder of 'discforce dem bed') instead "
                                        "of the config's."),
+    window: Optional[str] = typer.Option(None, "--window", help="auto (compute only the window that travels "
+                                         "with the disc, [window] of the config) or off (every particle); "
+                                         "default: the config's."),
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
@@ -130,8 +139,8 @@ def run_cmd(
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
-    s = _guard(lambda: start_run(config, folder, rotation=rotation, bed=bed, overwrite=overwrite,
-                                 show=True), folder)
+    s = _guard(lambda: start_run(config, folder, rotation=rotation, bed=bed, window=window,
+                                 overwrite=overwrite, show=True), folder)
     if json_out:
         typer.echo(json.dumps(s, indent=2))
     else:

@@ -47,7 +47,7 @@ from discforce.config.schema import (
 __all__ = [
     "Material", "SoilMaterial", "SteelMaterial", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
     "MonoPsd", "TablePsd", "Psd", "BedStages", "BedConfig",
-    "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "DiscRunConfig",
+    "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "TravellingWindow", "DiscRunConfig",
     "HeapFit", "ReposeConfig", "Scenario", "load_scenario", "scenario_from_dict",
     "defaults_table", "disc_mass", "disc_axle_inertia",
 ]
@@ -396,6 +396,54 @@ class SteadyCriteria(Model):
         return self.model_dump()
 
 
+class TravellingWindow(Model):
+    """The window that travels with the disc (DEM spec: computing only what moves).
+
+    A box around the disc's footprint (its part below the surface plus a depth above it, for the soil
+    it heaps) with margins ahead, behind, to each side and below; it moves with the disc. Particles in
+    it are computed; soil ahead wakes when the box reaches it; a particle outside it is frozen once its
+    speed has stayed below ``rest_speed`` for ``rest_time``. A frozen particle still pushes on the
+    computed ones and on the disc with its full contact law (the engine's frozen particles). Defaults
+    of the margins, with d the working depth and d_p the largest particle diameter (choice, sized to the
+    spec's 0.73 x 0.73 x 0.17 m window at the paper's resolution, where the soil more than a few
+    particle diameters off the footprint neither moves nor changes the force): ahead 2 d + 4 d_p (the
+    soil pushed ahead of a tool fails over about one to two depths), behind d + 4 d_p, each side
+    1.5 d + 4 d_p, below the footprint d / 2 + 3 d_p."""
+
+    mode: Literal["auto", "off"] = _param(
+        "off", "auto: compute the window only; off: every particle at every step.",
+        "choice: off unless asked, as every existing run; the paper's and quick examples say auto")
+    ahead: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin ahead of the footprint's leading edge (m); none: 2 d + 4 d_p.", "choice")
+    behind: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin behind the footprint's trailing edge (m); none: d + 4 d_p.", "choice")
+    sides: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin beyond each side of the footprint (m); none: 1.5 d + 4 d_p.", "choice")
+    below: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin below the footprint's lowest point (m); none: d / 2 + 3 d_p.", "choice")
+    scale: Number(0.1, 100.0) = _param(
+        1.0, "Factor on all four margins (1.5: the convergence check).", "choice")
+    rest_speed: Speed(0.0, 10.0) = _param(
+        "5 mm/s", "A particle outside the box freezes once its speed has stayed below this for "
+        "rest_time.",
+        "choice: half the bed's rest criterion (0.01 m/s rms)")
+    rest_time: Time(0.0, 10.0, lo_open=False) = _param(
+        "30 ms", "How long a particle outside the box must stay below rest_speed before it freezes "
+        "(checked at each update of the window).",
+        "choice: longer than a bounce of a thrown particle (2 v / g = 20 ms at 0.1 m/s)")
+    update_travel: Length(0.0, 10.0) | None = _param(
+        None, "Disc travel between two updates of the window (m, rounded to whole force rows); none: "
+        "d_p / 4.", "choice: a small fraction of the margins")
+
+    def margins(self, depth: float, particle_diameter: float) -> dict[str, float]:
+        """The four margins (m) for working depth d and largest particle diameter d_p, scaled."""
+        d, dp = float(depth), float(particle_diameter)
+        given = {"ahead": self.ahead, "behind": self.behind, "sides": self.sides, "below": self.below}
+        derived = {"ahead": 2.0 * d + 4.0 * dp, "behind": d + 4.0 * dp, "sides": 1.5 * d + 4.0 * dp,
+                   "below": 0.5 * d + 3.0 * dp}
+        return {k: self.scale * (derived[k] if v is None else float(v)) for k, v in given.items()}
+
+
 class DiscRunConfig(Model):
     """A disc towed through a bed (DEM spec, scenario 2)."""
 
@@ -431,6 +479,8 @@ class DiscRunConfig(Model):
     checkpoint_wall_interval: Time(0.0, 1e6) = _param("120 s", "Wall-clock time between checkpoints.",
                                                       "choice")
     steady: SteadyCriteria = _section(SteadyCriteria, "Steady-state window criterion.")
+    window: TravellingWindow = _section(TravellingWindow, "The window of computed particles that travels "
+                                        "with the disc (mode auto) or none (off).")
     time_step: Time(0.0, 1e-2) | None = _param(
         None, "dt (s); none: f sqrt(m_eq,min / K2,max) from the stiffest pair.", SPEC)
     time_step_factor: Number(0.0, 1.0, lo_open=True) = _param(0.2, "f of the automatic time step.", SPEC)

@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from discforce.errors import ConfigError
 
-__all__ = ["RunSetting", "DiscRunSummary", "load_disc_run_summary", "write_summary"]
+__all__ = ["RunSetting", "RunTiming", "DiscRunSummary", "load_disc_run_summary", "write_summary"]
 
 
 class RunSetting(BaseModel):
@@ -29,6 +29,20 @@ class RunSetting(BaseModel):
     rotation: Literal["prescribed", "free"]
     rpm_prescribed: float | None = None
     diameter_m: float | None = None  # None for an STL disc
+
+
+class RunTiming(BaseModel):
+    """How long a run took: the one part of summary.json that differs between two runs of the same
+    config (the rest is bitwise the same, resumed or not). wall_s: wall time of the disc-run stage,
+    summed over the sessions that made it (steps redone after a kill count once, in the session that
+    kept them); engine_s: the part inside the engine's step; particle_steps_per_s: particle_steps /
+    wall_s."""
+
+    model_config = ConfigDict(extra="forbid")
+    wall_s: float
+    engine_s: float
+    particle_steps_per_s: float
+    threads: int
 
 
 class DiscRunSummary(BaseModel):
@@ -60,6 +74,14 @@ class DiscRunSummary(BaseModel):
     time_step_s: float
     steps: int
     duration_s: float
+    # standard errors of the steady means from the series' autocorrelation (steady_state module notes)
+    draught_se_N: float | None = None
+    vertical_se_N: float | None = None
+    side_se_N: float | None = None
+    particle_steps: int | None = None  # particle-steps computed (active particles x steps, summed)
+    active_particles_mean: float | None = None  # over the run's steps
+    travelling_window: dict[str, Any] | None = None  # the window's settings (None: off)
+    timing: RunTiming | None = None  # last: the only non-deterministic part
 
 
 def write_summary(summary: BaseModel, path: str | Path) -> None:

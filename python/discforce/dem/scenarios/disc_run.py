@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -71,9 +72,10 @@ from discforce.dem.scenarios.bed import (
 from discforce.config.dem import DiscRunConfig, FreeRotation, scenario_from_dict
 from discforce.dem.engine import STEEL, Shape, World, disc_frame, quat_from_matrix
 from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, threads_for
-from discforce.dem.post.steady_state import engaged_mask, steady_state
+from discforce.dem.post.steady_state import autocorrelated_standard_error, engaged_mask, steady_state
 from discforce.dem.post.furrow import furrow_profile, throw_summary
 from discforce.dem.summary import DiscRunSummary, write_summary
+from discforce.dem.window import WindowPlan, engine_has_frozen_particles, plan_window, window_decisions
 from discforce.io.stl import read_stl
 from discforce.errors import ConfigError
 from discforce.config.schema import load_toml
@@ -218,6 +220,42 @@ def place_disc(world: World, cfg: DiscRunConfig, plan: RunPlan) -> int:
     return i
 
 
+def run_window(cfg: DiscRunConfig, plan: RunPlan, layout: BedLayout) -> WindowPlan | None:
+    """The travelling window of a run (:mod:`discforce.dem.window`), or None with ``window.mode = "off"``."""
+    if cfg.window.mode == "off":
+        return None
+    rel = _footprint_points(cfg) @ matrix_from_quat(plan.orientation).T
+    return plan_window(cfg.window, rel, plan.position[2], plan.position[1], plan.surface_m, cfg.depth,
+                       2.0 * layout.r_max, cfg.speed, plan.log_every * plan.time_step_s)
+
+
+def _window_record(cfg: DiscRunConfig, plan: RunPlan, layout: BedLayout) -> dict[str, Any] | None:
+    win = run_window(cfg, plan, layout)
+    return None if win is None else win.record()
+
+
+def _rest_from_state(data: Mapping[str, Any]) -> dict[int, int]:
+    return {int(i): int(c) for i, c in data.get("window_rest", [])}
+
+
+def _rest_to_state(rest: Mapping[int, int]) -> list[list[int]]:
+    return [[int(i), int(rest[i])] for i in sorted(rest)]
+
+
+def _update_window(w: World, win: WindowPlan, rest: Mapping[int, int]) -> tuple[int, dict[int, int]]:
+    """One update of the window (wake, freeze) at a boundary; returns the active count and the rest counts."""
+    x = float(w.body_pose(DISC)[0][0])
+    frozen = np.asarray(w.frozen(), dtype=bool)
+    wake, freeze, new_rest = window_decisions(win, x, w.ids(), w.positions(), w.velocities(), frozen, rest)
+    if wake.size:
+        w.set_frozen(wake, False)
+        frozen[wake] = False
+    if freeze.size:
+        w.set_frozen(freeze, True)
+        frozen[freeze] = True
+    return int((~frozen).sum()), new_rest
+
+
 # ---------------------------------------------------------------- snapshots
 
 
@@ -269,7 +307,14 @@ def start_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig, plan: RunP
     v, tri = layout.bin_surface()
     write_surface_vtp(folder.snapshots / "bin.vtp", v, tri)
     updates: dict[str, Any] = {"plan": plan.as_dict(), "t0": float(w.time), "t_logged": None, "snap": 0,
-                               "t_snap": None}
+                               "t_snap": None, "counted": 0, "particle_steps": 0, "active": int(w.n_particles),
+                               "run_wall_s": 0.0, "run_engine_s": 0.0}
+    win = run_window(cfg, plan, layout)
+    if win is not None:  # the prepared bed is at rest: everything outside the box freezes at once
+        outside = np.flatnonzero(~win.box.inside(w.positions(), plan.position[0]))
+        if outside.size:
+            w.set_frozen(outside, True)
+        updates.update(active=int(w.n_particles) - int(outside.size), window_rest=[])
     if plan.snapshot_every:
         snaps.write(w, 0, 0.0)
         updates.update(snap=1, t_snap=0.0)
@@ -287,12 +332,26 @@ def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None
     snaps = Snapshots(folder.snapshots, disc_shape(cfg),
                       resume_time=-math.inf if data.get("t_snap") is None else float(data["t_snap"]))
     chunk = plan.log_every
+    win = run_window(cfg, plan, BedLayout.from_dict(data["layout"]))
+    # performance: deterministic counts at boundaries; wall and engine time summed over sessions
+    wall0, engine0 = float(data.get("run_wall_s", 0.0)), float(data.get("run_engine_s", 0.0))
+    clock0, runner_engine0 = time.perf_counter(), runner.wall_s
+    n_all = int(w.n_particles)
 
     def on(done: int):
         t = float(w.time) - t0
         f, torque, rpm, x = _disc_row(w)
         log.append(t, f, torque, rpm, x_m=x)
-        updates: dict[str, Any] = {"t_logged": t}
+        counted = int(runner.state.data.get("counted", 0))
+        active = int(runner.state.data.get("active", n_all))
+        updates: dict[str, Any] = {
+            "t_logged": t, "counted": done,
+            "particle_steps": int(runner.state.data.get("particle_steps", 0)) + active * (done - counted),
+            "run_wall_s": wall0 + (time.perf_counter() - clock0),
+            "run_engine_s": engine0 + (runner.wall_s - runner_engine0)}
+        if win is not None and (done // chunk) % win.update_every == 0:
+            n_active, rest = _update_window(w, win, _rest_from_state(runner.state.data))
+            updates.update(active=n_active, window_rest=_rest_to_state(rest))
         if plan.snapshot_every and (done // chunk) % plan.snapshot_every == 0:
             k = int(runner.state.data["snap"])
             snaps.write(w, k, t)
@@ -303,6 +362,13 @@ def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None
         runner.run_stage(plan.n_steps, chunk, on, "disc run")
     finally:
         log.close()
+    d = runner.state.data
+    steps = max(int(d.get("counted", 0)), 1)
+    folder.update_info(performance={
+        "particle_steps": int(d.get("particle_steps", 0)),
+        "active_particles_mean": int(d.get("particle_steps", 0)) / steps,
+        "wall_s": float(d.get("run_wall_s", 0.0)), "engine_s": float(d.get("run_engine_s", 0.0)),
+        "threads": int(w.threads)})
     np.savez(folder.final, ids=w.ids(), positions=w.positions(), radii=w.radii(), velocities=w.velocities(),
              time_s=np.array(float(w.time) - t0))
     runner.next_stage("summary")
@@ -350,8 +416,10 @@ def summarize(folder: RunFolder, cfg: DiscRunConfig | None = None) -> dict[str, 
     else:
         mask, source = np.ones_like(t, dtype=bool), "whole record (never fully engaged)"
     s: dict[str, Any] = {}
+    se: dict[str, float] = {}
     for key in ("draught", "vertical", "side"):
         s[f"{key}_N"], s[f"{key}_sd_N"] = _stats(rec[f"{key}_N"][mask])
+        se[f"{key}_se_N"] = autocorrelated_standard_error(rec[f"{key}_N"][mask])
     s["torque_Nm"], s["torque_sd_Nm"] = _stats(rec["torque_Nm"][mask])
     s["rpm"], s["rpm_sd"] = _stats(rec["rpm"][mask])
     s["window_s"] = [float(t[mask][0]), float(t[mask][-1])]
@@ -397,6 +465,17 @@ def summarize(folder: RunFolder, cfg: DiscRunConfig | None = None) -> dict[str, 
     s["time_step_s"] = plan.time_step_s
     s["steps"] = plan.n_steps
     s["duration_s"] = float(t[-1]) if t.size else 0.0
+    s.update(se)
+    perf = folder.info().get("performance")
+    if perf is not None:
+        s["particle_steps"] = int(perf["particle_steps"])
+        s["active_particles_mean"] = float(perf["active_particles_mean"])
+    s["travelling_window"] = _window_record(cfg, plan, layout)
+    if perf is not None:
+        wall = float(perf["wall_s"])
+        s["timing"] = {"wall_s": wall, "engine_s": float(perf["engine_s"]),
+                       "particle_steps_per_s": s["particle_steps"] / wall if wall > 0 else 0.0,
+                       "threads": int(perf["threads"])}
     summary = DiscRunSummary.model_validate(s)
     write_summary(summary, folder.summary)
     return summary.model_dump(mode="json")
@@ -412,6 +491,9 @@ def config_with_overrides(data: dict[str, Any], overrides: Mapping[str, Any], ba
         rot = data.get("rotation")
         if not isinstance(rot, dict) or rot.get("mode", "prescribed") != overrides["rotation"]:
             data["rotation"] = {"mode": overrides["rotation"]}
+    if overrides.get("window"):
+        win = data.get("window")
+        data["window"] = {**(win if isinstance(win, dict) else {}), "mode": overrides["window"]}
     if overrides.get("bed"):
         data.pop("bed", None)
         data["bed_file"] = overrides["bed"]
@@ -490,12 +572,13 @@ def _fresh(folder: RunFolder, cfg: DiscRunConfig, show: bool, every: float) -> d
 
 
 def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None = None,
-              bed: str | Path | None = None, overwrite: bool = False, show: bool = True,
-              checkpoint_every_s: float | None = None) -> dict[str, Any]:
+              bed: str | Path | None = None, window: str | None = None, overwrite: bool = False,
+              show: bool = True, checkpoint_every_s: float | None = None) -> dict[str, Any]:
     """``discforce dem run``: a disc run in the run folder ``out``; returns the summary.
 
-    ``rotation`` ("prescribed" | "free") overrides the config's mode; ``bed`` uses a saved bed instead of
-    the config's inline bed or bed_file. Both are kept in run.json, so a resume applies them again.
+    ``rotation`` ("prescribed" | "free") overrides the config's mode; ``window`` ("auto" | "off") the
+    travelling window's mode; ``bed`` uses a saved bed instead of the config's inline bed or bed_file.
+    All are kept in run.json, so a resume applies them again.
     Everything is validated before the folder is touched, so a bad input leaves nothing behind."""
     from discforce.dem.runner import checkpoint_interval
 
@@ -504,15 +587,20 @@ def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None 
         raise ConfigError("file", str(src), "no such file")
     if rotation not in (None, "prescribed", "free"):
         raise ConfigError("--rotation", rotation, "prescribed or free")
+    if window not in (None, "auto", "off"):
+        raise ConfigError("--window", window, "auto or off")
     if bed is not None:
         try:
             Bed.load(bed, need_checkpoint=True)
         except ConfigError as exc:
             raise ConfigError("--bed", str(bed), exc.allowed) from None
     folder = RunFolder(out)
-    overrides = {"rotation": rotation, "bed": str(Path(bed).resolve()) if bed is not None else None}
+    overrides = {"rotation": rotation, "bed": str(Path(bed).resolve()) if bed is not None else None,
+                 "window": window}
     data_dir = str(src.resolve().parent)
     cfg = config_with_overrides(load_toml(src), overrides, data_dir)
+    if cfg.window.mode == "auto" and not engine_has_frozen_particles(World):
+        raise ConfigError("window.mode", "auto", "off: this build of the engine has no frozen particles")
     if cfg.bed_file is not None:
         Bed.load(cfg.bed_file)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
