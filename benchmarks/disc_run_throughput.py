@@ -10,8 +10,11 @@ its builder and cached bed) stepped ``--bed-steps`` steps with the same number o
 
 Keys: ``run_particle_steps_per_s`` (particle-steps the run computed over its wall time from the call to
 the summary; with ``--window auto`` only active particles count), ``bed_particle_steps_per_s``,
-``efficiency`` = their ratio. Also the run's engine-only rate (wall time inside ``World.step``), its
-wall and CPU times (user, system) and the reference's.
+``efficiency`` = their ratio. Also the run's engine-only rate (wall time inside ``World.step``), the
+wall and CPU times (user, system), voluntary context switches per step, and the rates per CPU-second
+(``cpu_efficiency``: on a machine shared with other work the wall-clock figures follow the load; the
+CPU figures much less, though they do not see threads that wait). ``load_average`` is the machine's
+one-minute load when the call ends.
 
     python benchmarks/disc_run_throughput.py [--threads 2] [--json] [--config FILE] [--window auto|off]
                                              [--bed-steps 2000] [--runs 1]
@@ -43,9 +46,17 @@ def _standard_bed_module():
     return mod
 
 
-def _cpu() -> tuple[float, float]:
+def _cpu() -> tuple[float, float, int]:
+    """User and system CPU seconds and voluntary context switches of this process so far."""
     r = resource.getrusage(resource.RUSAGE_SELF)
-    return r.ru_utime, r.ru_stime
+    return r.ru_utime, r.ru_stime, r.ru_nvcsw
+
+
+def _usage(before, after, wall: float, particle_steps: int, steps: int) -> dict:
+    user, system, switches = (b - a for a, b in zip(before, after))
+    return {"wall_s": wall, "user_s": user, "system_s": system, "context_switches_per_step": switches / steps,
+            "particle_steps_per_s": particle_steps / wall,
+            "particle_steps_per_cpu_s": particle_steps / (user + system) if user + system > 0 else 0.0}
 
 
 def quick_bed(threads: int) -> Path:
@@ -69,21 +80,18 @@ def time_run(config: Path, bed: Path, threads: int, window: str | None) -> dict:
 
     kw = {} if window is None else {"window": window}
     with tempfile.TemporaryDirectory() as d:
-        u0, s0 = _cpu()
+        c0 = _cpu()
         t0 = time.perf_counter()
         s = start_run(config, Path(d) / "run", bed=bed, show=False, **kw)
         wall = time.perf_counter() - t0
-        u1, s1 = _cpu()
-    perf = s.get("performance", {})
-    particle_steps = int(perf.get("particle_steps", s["steps"] * s["particles"]))
-    out = {"wall_s": wall, "user_s": u1 - u0, "system_s": s1 - s0, "steps": int(s["steps"]),
-           "particles": int(s["particles"]), "particle_steps": particle_steps,
-           "particle_steps_per_s": particle_steps / wall}
-    if "engine_s" in perf:
-        out["engine_s"] = perf["engine_s"]
-        out["engine_particle_steps_per_s"] = particle_steps / perf["engine_s"]
-    if "active_particles_mean" in perf:
-        out["active_particles_mean"] = perf["active_particles_mean"]
+        c1 = _cpu()
+    particle_steps = int(s["particle_steps"])
+    out = {"steps": int(s["steps"]), "particles": int(s["particles"]), "particle_steps": particle_steps,
+           "active_particles_mean": s["active_particles_mean"],
+           **_usage(c0, c1, wall, particle_steps, int(s["steps"])),
+           "engine_s": s["timing"]["engine_s"],
+           "engine_particle_steps_per_s": particle_steps / s["timing"]["engine_s"],
+           "window": (s.get("travelling_window") or {"mode": "off"})["mode"]}
     return out
 
 
@@ -102,13 +110,12 @@ def time_bed(threads: int, steps: int, settle: int = 3000, n: int = 49392) -> di
     if not cached.exists():
         w.step(settle)
         w.save_checkpoint(str(cached))
-    u0, s0 = _cpu()
+    c0 = _cpu()
     t0 = time.perf_counter()
     w.step(steps)
     wall = time.perf_counter() - t0
-    u1, s1 = _cpu()
-    return {"wall_s": wall, "user_s": u1 - u0, "system_s": s1 - s0, "steps": steps,
-            "particles": w.n_particles, "particle_steps_per_s": w.n_particles * steps / wall}
+    c1 = _cpu()
+    return {"steps": steps, "particles": w.n_particles, **_usage(c0, c1, wall, w.n_particles * steps, steps)}
 
 
 def main() -> None:
@@ -136,6 +143,8 @@ def main() -> None:
         "run_particle_steps_per_s": run["particle_steps_per_s"],
         "bed_particle_steps_per_s": ref["particle_steps_per_s"],
         "efficiency": run["particle_steps_per_s"] / ref["particle_steps_per_s"],
+        # per CPU-second: less sensitive to other processes on a shared machine, blind to idle threads
+        "cpu_efficiency": run["particle_steps_per_cpu_s"] / ref["particle_steps_per_cpu_s"],
         "threads": args.threads, "config": str(args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT)
                                                else args.config),
         "run": run, "bed": ref,
@@ -151,7 +160,8 @@ def main() -> None:
           + (f" (engine alone {run['engine_particle_steps_per_s']:.3e})" if "engine_s" in run else ""))
     print(f"standard bed: {ref['particles']} particles x {ref['steps']} steps in {ref['wall_s']:.1f} s: "
           f"{ref['particle_steps_per_s']:.3e} particle-steps/s")
-    print(f"efficiency {res['efficiency']:.3f} on {args.threads} thread(s); load average {res['load_average']:.1f}")
+    print(f"efficiency {res['efficiency']:.3f} (per CPU-second {res['cpu_efficiency']:.3f}) on {args.threads} "
+          f"thread(s); load average {res['load_average']:.1f}")
 
 
 if __name__ == "__main__":

@@ -245,14 +245,12 @@ def _rest_to_state(rest: Mapping[int, int]) -> list[list[int]]:
 def _update_window(w: World, win: WindowPlan, rest: Mapping[int, int]) -> tuple[int, dict[int, int]]:
     """One update of the window (wake, freeze) at a boundary; returns the active count and the rest counts."""
     x = float(w.body_pose(DISC)[0][0])
-    frozen = np.asarray(w.frozen(), dtype=bool)
+    frozen = np.array(w.frozen(), dtype=bool)
     wake, freeze, new_rest = window_decisions(win, x, w.ids(), w.positions(), w.velocities(), frozen, rest)
-    if wake.size:
-        w.set_frozen(wake, False)
+    if wake.size or freeze.size:
         frozen[wake] = False
-    if freeze.size:
-        w.set_frozen(freeze, True)
         frozen[freeze] = True
+        w.set_frozen(frozen)
     return int((~frozen).sum()), new_rest
 
 
@@ -311,10 +309,10 @@ def start_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig, plan: RunP
                                "run_wall_s": 0.0, "run_engine_s": 0.0}
     win = run_window(cfg, plan, layout)
     if win is not None:  # the prepared bed is at rest: everything outside the box freezes at once
-        outside = np.flatnonzero(~win.box.inside(w.positions(), plan.position[0]))
-        if outside.size:
-            w.set_frozen(outside, True)
-        updates.update(active=int(w.n_particles) - int(outside.size), window_rest=[])
+        outside = ~win.box.inside(w.positions(), plan.position[0])
+        if outside.any():
+            w.set_frozen(outside)
+        updates.update(active=int(w.n_particles) - int(outside.sum()), window_rest=[])
     if plan.snapshot_every:
         snaps.write(w, 0, 0.0)
         updates.update(snap=1, t_snap=0.0)

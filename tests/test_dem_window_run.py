@@ -1,0 +1,149 @@
+"""Disc runs with the travelling window (engine's frozen particles): the shortcut changes nothing.
+
+* A window that holds the whole bin freezes nothing, and the run is bitwise the run without a window
+  (examples/tiny.toml on one saved bed: forces.csv byte for byte, the summary equal but for the window's
+  own record and the timing).
+* A windowed run killed with SIGKILL and resumed gives the same summary.json (all but its timing) and
+  forces.csv as the same run uninterrupted.
+* At the quick scale (examples/paper/quick/sweep45-tilt0.toml on one bed) the default window against no
+  window: the steady means of draught, vertical and side force agree within two combined standard
+  errors (from each force series' autocorrelation) and within 10 %.
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from discforce.config.schema import load_toml
+from discforce.dem.engine import World
+from discforce.dem.scenarios.disc_run import start_run
+from discforce.dem.window import engine_has_frozen_particles
+
+from test_dem_resume import CLI, _tiny_bed_toml, deterministic_summary
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ROOT / "examples" / "tiny.toml"
+QUICK = ROOT / "examples" / "paper" / "quick"
+
+pytestmark = pytest.mark.skipif(not engine_has_frozen_particles(World), reason="engine without frozen particles")
+
+
+def _toml_value(v) -> str:
+    return json.dumps(v) if isinstance(v, str) else repr(v)
+
+
+def _with_window(src: Path, dst: Path, window: dict) -> Path:
+    """``src`` (a disc-run TOML without [window]) with a [window] table."""
+    text = src.read_text()
+    assert "[window]" not in text
+    table = "[window]\n" + "".join(f"{k} = {_toml_value(v)}\n" for k, v in window.items())
+    dst.write_text(text.replace("\n[disc]", f"\n{table}\n[disc]", 1) if "\n[disc]" in text else text + "\n" + table)
+    assert load_toml(dst)["window"] == window
+    return dst
+
+
+@pytest.fixture(scope="module")
+def tiny_bed(tmp_path_factory):
+    from discforce.dem.scenarios.bed import start_bed
+
+    d = tmp_path_factory.mktemp("tiny-bed")
+    cfg = d / "bed.toml"
+    cfg.write_text(_tiny_bed_toml())
+    start_bed(cfg, d / "bed", show=False)
+    return d / "bed"
+
+
+def _same_but_window(a: dict, b: dict) -> None:
+    a, b = dict(a), dict(b)
+    for s in (a, b):
+        s.pop("timing")
+        s.pop("travelling_window")
+    assert a == b
+
+
+@pytest.mark.slow
+def test_window_over_the_whole_bin_is_bitwise_no_window(tmp_path, tiny_bed):
+    whole = _with_window(TINY, tmp_path / "whole.toml", {"mode": "auto", "ahead": "10 m", "behind": "10 m",
+                                                          "sides": "10 m", "below": "10 m"})
+    off = start_run(TINY, tmp_path / "off", bed=tiny_bed, show=False)
+    on = start_run(whole, tmp_path / "on", bed=tiny_bed, show=False)
+    assert on["travelling_window"]["mode"] == "auto" and off["travelling_window"] is None
+    assert on["active_particles_mean"] == on["particles"]  # nothing frozen, ever
+    assert (tmp_path / "on" / "forces.csv").read_bytes() == (tmp_path / "off" / "forces.csv").read_bytes()
+    _same_but_window(on, off)
+    # --window off on the windowed config is the run without a window too
+    off2 = start_run(whole, tmp_path / "off2", bed=tiny_bed, window="off", show=False)
+    assert off2["travelling_window"] is None
+    assert (tmp_path / "off2" / "forces.csv").read_bytes() == (tmp_path / "off" / "forces.csv").read_bytes()
+
+
+SMALL_WINDOW = {"mode": "auto", "ahead": "40 mm", "behind": "20 mm", "sides": "10 mm", "below": "10 mm"}
+
+
+def _env():
+    env = dict(os.environ)
+    env["DISCFORCE_CHECKPOINT_WALL_S"] = "0.2"
+    return env
+
+
+@pytest.mark.slow
+def test_killed_windowed_run_resumes_to_the_same_summary(tmp_path, tiny_bed):
+    """A window small enough to freeze most of the tiny bin (40 mm ahead, 20 mm behind, 10 mm to the sides
+    and below), killed by SIGKILL once the run stage has a checkpoint with particles frozen and woken."""
+    cfg = _with_window(TINY, tmp_path / "small.toml", SMALL_WINDOW)
+    ref = start_run(cfg, tmp_path / "ref", bed=tiny_bed, show=False)
+    assert ref["active_particles_mean"] < 0.8 * ref["particles"]  # the window does freeze
+
+    run = tmp_path / "run"
+    p = subprocess.Popen(CLI + ["dem", "run", str(cfg), "--bed", str(tiny_bed), "--out", str(run)], cwd=ROOT,
+                         env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0, sent = time.monotonic(), False
+    while p.poll() is None and time.monotonic() - t0 < 300:
+        try:
+            st = json.loads((run / "checkpoint.json").read_text())["state"]
+        except (OSError, ValueError, KeyError):
+            st = None
+        # a checkpoint of the run stage a few window updates in
+        if st is not None and st["stage"] == "run" and st["done"] > 0.3 * ref["steps"]:
+            p.send_signal(signal.SIGKILL)
+            sent = True
+            break
+        time.sleep(0.02)
+    p.communicate(timeout=60)
+    assert sent and p.returncode == -signal.SIGKILL
+    assert not (run / "summary.json").exists()
+    done = subprocess.run(CLI + ["dem", "resume", str(run), "--json"], cwd=ROOT, env=_env(), capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert deterministic_summary(run) == deterministic_summary(tmp_path / "ref")
+    assert (run / "forces.csv").read_bytes() == (tmp_path / "ref" / "forces.csv").read_bytes()
+
+
+@pytest.mark.slow
+def test_quick_scale_window_changes_no_steady_mean(tmp_path):
+    """examples/paper/quick/sweep45-tilt0.toml, its own [window] (the defaults) against --window off, on
+    one quick bed. Tolerances: the issue's criterion, two combined standard errors,
+    2 sqrt(se_auto^2 + se_off^2), with each se from its series' autocorrelation over its steady window
+    (a 95 % two-sided test of equal means), and 10 % of the no-window mean."""
+    from discforce.dem.scenarios.bed import start_bed
+
+    bed = tmp_path / "bed"
+    start_bed(QUICK / "bed.toml", bed, show=False)
+    cfg = QUICK / "sweep45-tilt0.toml"
+    assert load_toml(cfg)["window"]["mode"] == "auto"
+    off = start_run(cfg, tmp_path / "off", bed=bed, window="off", show=False)
+    on = start_run(cfg, tmp_path / "auto", bed=bed, show=False)
+    assert on["active_particles_mean"] < 0.9 * on["particles"]
+    for k in ("draught", "vertical", "side"):
+        a, b = on[f"{k}_N"], off[f"{k}_N"]
+        se = math.hypot(on[f"{k}_se_N"], off[f"{k}_se_N"])
+        print(f"{k}: auto {a:.1f} +- {on[f'{k}_se_N']:.1f} N, off {b:.1f} +- {off[f'{k}_se_N']:.1f} N")
+        assert abs(a - b) <= 2.0 * se, k
+        assert abs(a - b) <= 0.10 * abs(b), k
