@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from discforce.dem.engine import STEEL, Shape, World
+from discforce.dem.engine import STEEL, BadCheckpointError, Shape, World
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
@@ -115,7 +115,10 @@ def main() -> None:
     w = build(args.n)
     cached = CACHE / f"bed-{args.n}-{args.settle}.bin"
     if cached.exists():
-        w = World.from_checkpoint(str(cached), w.shapes())
+        try:
+            w = World.from_checkpoint(str(cached), w.shapes())
+        except BadCheckpointError:  # written by an engine of another checkpoint format: settle again
+            cached.unlink()
     w.set_threads(args.threads)
     w.set_time_step(1e-5)
     if not cached.exists():

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 mod error;
-use error::{geometry, to_py, InvalidInputError};
+use error::{geometry, to_py, BadCheckpointError, InvalidInputError};
 
 fn v3(a: [f64; 3]) -> DVec3 {
     DVec3::new(a[0], a[1], a[2])
@@ -167,16 +167,15 @@ fn motion_from(d: &Bound<'_, PyDict>) -> PyResult<Motion> {
 fn motion_to<'py>(py: Python<'py>, m: &Motion, t: f64) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let arr = |v: DVec3| [v.x, v.y, v.z];
+    d.set_item("kind", m.kind())?;
     match m {
-        Motion::Fixed => d.set_item("kind", "fixed")?,
+        Motion::Fixed => {}
         Motion::Prescribed { velocity, axle, spin } => {
-            d.set_item("kind", "prescribed")?;
             d.set_item("velocity", arr(*velocity))?;
             d.set_item("axle", arr(*axle))?;
             d.set_item("spin", spin.at(t))?;
         }
         Motion::FreeAxle { velocity, axle, inertia, bearing_torque, bearing_coeff, spin } => {
-            d.set_item("kind", "free_axle")?;
             d.set_item("velocity", arr(*velocity))?;
             d.set_item("axle", arr(*axle))?;
             d.set_item("inertia", inertia)?;
@@ -185,7 +184,6 @@ fn motion_to<'py>(py: Python<'py>, m: &Motion, t: f64) -> PyResult<Bound<'py, Py
             d.set_item("spin", spin)?;
         }
         Motion::ServoPlate { normal, target_pressure, area, gain, max_speed, speed } => {
-            d.set_item("kind", "servo_plate")?;
             d.set_item("normal", arr(*normal))?;
             d.set_item("target_pressure", target_pressure)?;
             d.set_item("area", area)?;
@@ -243,11 +241,26 @@ impl World {
         Ok(World { inner })
     }
 
-    /// Rebuild a world from a checkpoint file and the shapes of its bodies (in body order).
+    /// A world from a checkpoint file (the file holds the bodies' shapes). `shapes`, when given,
+    /// must equal the checkpoint's bodies' shapes in body order (else BadCheckpointError): a check
+    /// that the file belongs to the scene the caller expects.
     #[staticmethod]
-    fn from_checkpoint(path: &str, shapes: Vec<Shape>) -> PyResult<Self> {
-        let boxed = shapes.iter().map(|s| s.inner.clone()).collect();
-        let inner = dem::World::from_checkpoint(path, boxed).map_err(to_py)?;
+    #[pyo3(signature = (path, shapes=None))]
+    fn from_checkpoint(py: Python<'_>, path: &str, shapes: Option<Vec<Shape>>) -> PyResult<Self> {
+        let inner = py.allow_threads(|| dem::World::from_checkpoint(path)).map_err(to_py)?;
+        if let Some(shapes) = shapes {
+            let have = inner.bodies();
+            if shapes.len() != have.len() {
+                return Err(BadCheckpointError::new_err(format!(
+                    "bad checkpoint: it has {} bodies, {} shapes given", have.len(), shapes.len()
+                )));
+            }
+            if let Some(k) = shapes.iter().zip(have).position(|(s, b)| s.inner != b.shape) {
+                return Err(BadCheckpointError::new_err(format!(
+                    "bad checkpoint: body {k} has another shape than the one given"
+                )));
+            }
+        }
         Ok(World { inner })
     }
 
@@ -468,6 +481,8 @@ impl World {
         let inner = &self.inner;
         py.allow_threads(|| inner.save_checkpoint(path)).map_err(to_py)
     }
+    /// Replace the whole state (bodies and their shapes included) by a checkpoint's; the number of
+    /// threads is kept.
     fn load_checkpoint(&mut self, py: Python<'_>, path: &str) -> PyResult<()> {
         let inner = &mut self.inner;
         py.allow_threads(|| inner.load_checkpoint(path)).map_err(to_py)

@@ -136,8 +136,7 @@ fn main() -> Result<(), dem::DemError> {
     let n = pos.len();
     w.add_particles(&pos, &vec![r; n], &vec![0; n], Some(&vel))?;
     if let Some(path) = bed.as_ref().filter(|p| std::path::Path::new(p).exists()) {
-        let shapes: Vec<dem::BodyShape> = w.bodies().iter().map(|b| b.shape.clone()).collect();
-        w = World::from_checkpoint(path, shapes)?;
+        w = World::from_checkpoint(path)?;
         println!(
             "loaded the settled bed from {path} (step {})",
             w.step_count()

@@ -5,10 +5,16 @@
 //! section 2.3, a neighbour grid with Verlet lists, a deterministic parallel step, and
 //! checkpoints. Knows nothing of Python.
 //!
-//! Modules: [`contact`] (the contact law's sub-models), [`material`] (materials and pair table),
-//! [`body`] (rigid bodies and their motions), [`neighbour_grid`] (cells, sorting, Verlet lists),
-//! [`world`] (the public API and the step pipeline), [`checkpoint`] (the binary state file),
-//! [`error`] (the one error type).
+//! Modules, as in rapier's split of sets and pipeline:
+//! - [`state`]: everything a checkpoint holds, plain serialisable data: [`material`] (materials
+//!   and pair table), [`body`] (rigid bodies, their shapes and motions), particles, and the
+//!   contacts' history;
+//! - `pipeline` (private): the step and its workspace only (neighbour grid and Verlet-list
+//!   builder, pair forces, the per-particle pass, derived tables, buffers, the thread pool), never
+//!   written and always rebuilt from a state;
+//! - [`contact`]: the contact law's sub-models, each tested alone and called by the pipeline;
+//! - [`world`]: the public API over a state and its pipeline; [`checkpoint`]: header and checksum
+//!   around the serialised state; [`error`]: the one error type.
 //!
 //! # Using it
 //! ```no_run
@@ -55,21 +61,21 @@
 //!   holds the list, so a restart continues bitwise.
 //! - Particle order changes at rebuilds; per-particle slices are in the current order, with
 //!   [`World::ids`] giving the identity of each entry.
-pub mod body;
 pub mod checkpoint;
 pub mod contact;
 pub mod error;
 pub mod hash;
-pub mod material;
-pub mod neighbour_grid;
 mod par;
+pub(crate) mod pipeline;
+pub mod state;
 pub mod world;
 
-pub use body::{Body, BodyShape, Motion, SpinRate};
 pub use dem_geometry;
 pub use error::{DemError, DemResult};
 pub use glam::{DQuat, DVec3};
-pub use material::{Material, PairParams, PairTable};
+pub use state::body::{self, Body, BodyShape, Motion, SpinRate};
+pub use state::material::{self, Material, PairParams, PairTable};
+pub use state::State;
 pub use world::{Config, ContactInfo, Domain, Partner, PhaseTimes, World};
 
 /// Engine version, recorded in checkpoints.

@@ -11,16 +11,18 @@
 //! pi r_eq U_n or the overlap-weighted formula; this one is the geometric intersection area, as the
 //! LIGGGHTS `sjkr` model computes it.
 
-/// Distance from centre a to the plane of the intersection circle, d_a = (d^2 + r_a^2 - r_b^2) / (2 d).
+/// Distance from centre a to the plane of the intersection circle,
+/// d_a = (d^2 + r_a^2 - r_b^2) / (2 d), from d^2 and 1/d (which the caller has at hand).
 #[inline(always)]
-pub fn sphere_sphere_plane_distance(ra: f64, rb: f64, d: f64) -> f64 {
-    (d * d + ra * ra - rb * rb) / (2.0 * d)
+pub fn sphere_sphere_plane_distance(ra: f64, rb: f64, d2: f64, inv_d: f64) -> f64 {
+    0.5 * (d2 + ra * ra - rb * rb) * inv_d
 }
 
-/// Squared radius a^2 of the intersection circle of two spheres at centre distance `d`.
+/// Squared radius a^2 = r_a^2 - d_a^2 of the intersection circle of two spheres, from sphere a's
+/// radius and the distance d_a of the circle's plane from its centre
+/// ([`sphere_sphere_plane_distance`]).
 #[inline(always)]
-pub fn sphere_sphere_a2(ra: f64, rb: f64, d: f64) -> f64 {
-    let da = sphere_sphere_plane_distance(ra, rb, d);
+pub fn sphere_sphere_a2(ra: f64, da: f64) -> f64 {
     (ra * ra - da * da).max(0.0)
 }
 
@@ -30,10 +32,16 @@ pub fn sphere_plane_a2(r: f64, d: f64) -> f64 {
     (r * r - d * d).max(0.0)
 }
 
-/// Cohesive force F_c = xi pi a^2 [N] (eq. 35).
+/// pi xi, the per-pair factor of F_c = pi xi a^2 [N/m^2].
 #[inline(always)]
-pub fn force(xi: f64, a2: f64) -> f64 {
-    xi * std::f64::consts::PI * a2
+pub fn pi_xi(xi: f64) -> f64 {
+    std::f64::consts::PI * xi
+}
+
+/// Cohesive force F_c = (pi xi) a^2 [N] (eq. 35) from the pair's factor [`pi_xi`].
+#[inline(always)]
+pub fn force(pi_xi: f64, a2: f64) -> f64 {
+    pi_xi * a2
 }
 
 #[cfg(test)]
@@ -47,11 +55,22 @@ mod tests {
         let un = 1e-8;
         let d = ra + rb - un;
         let req = ra * rb / (ra + rb);
-        let a2 = sphere_sphere_a2(ra, rb, d);
+        let a2 = sphere_sphere_a2(ra, sphere_sphere_plane_distance(ra, rb, d * d, 1.0 / d));
         assert!((a2 / (2.0 * req * un) - 1.0).abs() < 1e-5);
+        // the circle is the same seen from either sphere: d_a + d_b = d (1e-15: rounding)
+        let da = sphere_sphere_plane_distance(ra, rb, d * d, 1.0 / d);
+        let db = sphere_sphere_plane_distance(rb, ra, d * d, 1.0 / d);
+        assert!((da + db - d).abs() < 1e-15);
+        assert!((sphere_sphere_a2(rb, db) - a2).abs() < 1e-6 * a2);
         let a2 = sphere_plane_a2(ra, ra - un);
         assert!((a2 / (2.0 * ra * un) - 1.0).abs() < 1e-5);
-        let a2 = sphere_sphere_a2(0.01, 0.01, 0.018);
+        let a2 = sphere_sphere_a2(
+            0.01,
+            sphere_sphere_plane_distance(0.01, 0.01, 0.018f64.powi(2), 1.0 / 0.018),
+        );
         assert!((a2 - (1e-4 - 0.009f64 * 0.009)).abs() < 1e-16);
+        // F_c = xi pi a^2 exactly as written in eq. 35 (1 ulp: the product's order)
+        let f = force(pi_xi(9000.0), 1e-6);
+        assert!((f - 9000.0 * std::f64::consts::PI * 1e-6).abs() <= f64::EPSILON * f);
     }
 }

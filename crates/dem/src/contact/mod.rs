@@ -14,10 +14,11 @@ pub mod tangential;
 
 use crate::material::PairParams;
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 
 /// History of one contact (spec: "U_0, U_t, loading state"; the loading state follows from U_0
 /// and U_n, so it needs no field). 32 bytes. All zero when the contact is open.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[repr(C)]
 pub struct History {
     /// Residual overlap U_0 [m] (eq. 25).
@@ -65,17 +66,16 @@ pub struct PairCoeffs {
 impl PairCoeffs {
     /// Coefficients for a pair with parameters `p` between materials of yield strengths `ya`, `yb`.
     pub fn new(p: &PairParams, ya: f64, yb: f64) -> Self {
-        let beta = damping::beta(p.e);
         PairCoeffs {
-            k1_per_req: 5.0 * ya.min(yb),
+            k1_per_req: hysteretic::loading_stiffness(1.0, ya.min(yb)),
             k2_over_k1: 1.0 / (p.e * p.e),
             one_minus_e2: 1.0 - p.e * p.e,
-            damp_n: p.n_c * 2.0 * beta,
-            damp_t: 2.0 * beta * p.n_k.sqrt(),
+            damp_n: damping::normal_factor(p.n_c, p.e),
+            damp_t: damping::tangential_factor(p.n_k, p.e),
             n_k: p.n_k,
             mu: p.mu,
             mu_r: p.mu_r,
-            xi_pi: std::f64::consts::PI * p.cohesion,
+            xi_pi: cohesion::pi_xi(p.cohesion),
         }
     }
 }
@@ -117,8 +117,8 @@ pub fn evaluate(c: &PairCoeffs, g: &Geometry, h: &mut History, dt: f64) -> Outpu
     let fn_s = hysteretic::spring_force(k1, c.k2_over_k1, c.one_minus_e2, g.un, &mut h.u0);
     let sqrt_mk = (g.m_eq * k1).sqrt();
     let vn = g.v_rel.dot(g.n);
-    let fn_d = -c.damp_n * sqrt_mk * vn;
-    let f_c = c.xi_pi * g.a2; // cohesion::force(xi, a^2)
+    let fn_d = -damping::coefficient(c.damp_n, sqrt_mk) * vn;
+    let f_c = cohesion::force(c.xi_pi, g.a2);
     let f_n = fn_s + fn_d - f_c;
     let vt = g.v_rel - vn * g.n;
     let ft = tangential::force(
@@ -127,7 +127,7 @@ pub fn evaluate(c: &PairCoeffs, g: &Geometry, h: &mut History, dt: f64) -> Outpu
         vt,
         dt,
         c.n_k * k1,
-        c.damp_t * sqrt_mk,
+        damping::coefficient(c.damp_t, sqrt_mk),
         c.mu * fn_s,
     );
     Output {

@@ -1,11 +1,8 @@
-//! The world: particles, bodies, materials, the neighbour list and time; the public API.
+//! The world: the public API over a [`State`] and the pipeline that steps it.
 //!
-//! The step pipeline is in [`pipeline`](self) (private module `pipeline.rs`):
-//! 1. rebuild the neighbour list if needed (sorting the particles by cell);
-//! 2. pair forces: each candidate pair once, its history beside it, scattering to both particles in
-//!    a coloured block order (even blocks in parallel, then odd blocks);
-//! 3. per particle, in fixed chunks: sphere-body contacts, then integration and checks;
-//! 4. body forces reduced over the chunks in chunk order, body motions advanced.
+//! [`World`] owns the state (particles, bodies with their shapes, materials, the pair table and the
+//! contacts' history: everything a checkpoint holds, see [`crate::state`]) and the pipeline's
+//! workspace (derived tables, buffers, the thread pool: never written; module `pipeline`).
 //!
 //! **Integrator**: symplectic (semi-implicit) Euler, first order, one force evaluation per step:
 //! v_{n+1} = v_n + dt (F_n / m + g), x_{n+1} = x_n + dt v_{n+1};
@@ -16,75 +13,21 @@
 //! **Determinism**: results are bitwise the same for any number of threads, and a run continued
 //! from a checkpoint is bitwise the same as an uninterrupted one (the checkpoint holds the whole
 //! state, the neighbour list included, and every rebuild decision depends on the state only).
-mod pipeline;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 use crate::body::{Body, Motion};
-use crate::contact::{History, PairCoeffs};
+use crate::contact::History;
 use crate::error::{DemError, DemResult};
 use crate::hash::Fnv64;
 use crate::material::{Material, PairTable};
-use crate::neighbour_grid::VerletList;
+use crate::pipeline::Pipeline;
+use crate::state::particles::cap;
+use crate::state::{check_vec, State};
 use glam::{DQuat, DVec3};
-use rayon::ThreadPool;
-use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Sentinel of the stability-limit cache (a NaN pattern that no computed limit has).
-const NO_LIMIT: u64 = u64::MAX;
-
-/// Safety factor f of the default time step dt = f sqrt(m_eq,min / K_max) (spec: "f about 0.2", choice).
-pub const DEFAULT_SAFETY: f64 = 0.2;
-/// Default speed limit [m/s] above which a particle counts as a runaway.
-pub const DEFAULT_MAX_SPEED: f64 = 100.0;
-/// Default Verlet skin as a fraction of the smallest particle radius.
-pub const DEFAULT_SKIN_FRACTION: f64 = 0.15;
-/// Particles per chunk of the per-particle pass (fixed, so results do not depend on threads).
-pub(crate) const CHUNK: usize = 512;
-
-/// The domain box: a particle outside it stops the run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Domain {
-    pub min: DVec3,
-    pub max: DVec3,
-}
-
-/// Engine settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Config {
-    /// Verlet skin [m]; `None`: [`DEFAULT_SKIN_FRACTION`] times the smallest radius.
-    pub skin: Option<f64>,
-    /// A particle faster than this [m/s] stops the run ([`DemError::Runaway`]).
-    pub max_speed: f64,
-    /// Safety factor of [`World::critical_time_step`].
-    pub safety: f64,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        Config {
-            skin: None,
-            max_speed: DEFAULT_MAX_SPEED,
-            safety: DEFAULT_SAFETY,
-        }
-    }
-}
-
-/// Wall-clock seconds spent in each phase of the step since the world was made (or
-/// [`World::reset_phase_times`]): a rough profile.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PhaseTimes {
-    /// neighbour rebuilds (sorting, Verlet list, body candidates)
-    pub rebuild: f64,
-    /// pair forces (the coloured block loop)
-    pub pairs: f64,
-    /// per-particle pass: sphere-body contacts, integration, checks
-    pub particles: f64,
-    /// reductions and body motions
-    pub bodies: f64,
-    /// number of rebuilds
-    pub rebuilds: u64,
-}
+pub use crate::pipeline::PhaseTimes;
+pub use crate::state::{Config, Domain, DEFAULT_MAX_SPEED, DEFAULT_SAFETY, DEFAULT_SKIN_FRACTION};
 
 /// The other side of a contact in [`World::contacts`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -117,115 +60,20 @@ pub struct ContactInfo {
     pub ut: DVec3,
 }
 
-/// Particle arrays (structure of arrays), in the engine's current order (sorted by cell at every
-/// neighbour rebuild; use [`World::ids`] to map to identities).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct Particles {
-    pub id: Vec<u32>,
-    pub mat: Vec<u16>,
-    pub radius: Vec<f64>,
-    pub pos: Vec<DVec3>,
-    pub vel: Vec<DVec3>,
-    pub omega: Vec<DVec3>,
-    /// contact force sum of the last step
-    pub force: Vec<DVec3>,
-    /// contact torque sum of the last step (tangential forces only)
-    pub torque: Vec<DVec3>,
-    /// sum of rolling-torque magnitudes of the last step, mu_r F_n^s r_con
-    pub roll: Vec<f64>,
-}
-
-impl Particles {
-    pub fn len(&self) -> usize {
-        self.id.len()
-    }
-    fn permute(&mut self, perm: &[u32]) {
-        fn p<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-            let out: Vec<T> = perm.iter().map(|&o| v[o as usize]).collect();
-            *v = out;
-        }
-        p(&mut self.id, perm);
-        p(&mut self.mat, perm);
-        p(&mut self.radius, perm);
-        p(&mut self.pos, perm);
-        p(&mut self.vel, perm);
-        p(&mut self.omega, perm);
-        p(&mut self.force, perm);
-        p(&mut self.torque, perm);
-        p(&mut self.roll, perm);
-    }
-    fn shrink(&mut self) {
-        self.id.shrink_to_fit();
-        self.mat.shrink_to_fit();
-        self.radius.shrink_to_fit();
-        self.pos.shrink_to_fit();
-        self.vel.shrink_to_fit();
-        self.omega.shrink_to_fit();
-        self.force.shrink_to_fit();
-        self.torque.shrink_to_fit();
-        self.roll.shrink_to_fit();
-    }
-}
-
-/// A sphere-body candidate (particle, body, feature) with its contact history; the list is sorted
-/// by (particle index, body, query order). 48 bytes.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C)]
-pub(crate) struct BodyContact {
-    pub hist: History,
-    pub particle: u32,
-    pub body: u32,
-    pub feature: u32,
-}
-
 /// The simulation.
 pub struct World {
-    pub(crate) materials: Vec<Material>,
-    pub(crate) pairs: PairTable,
-    /// dense n_mat x n_mat coefficients (unset pairs hold a placeholder; checked before stepping)
-    pub(crate) coeffs: Vec<PairCoeffs>,
-    /// 4/3 pi rho per material: m = mass_factor r^3
-    pub(crate) mass_factor: Vec<f64>,
-    pub(crate) gravity: DVec3,
-    pub(crate) domain: Domain,
-    pub(crate) cfg: Config,
-    /// time step; `None`: the default [`World::critical_time_step`]
-    pub(crate) dt: Option<f64>,
-    pub(crate) time: f64,
-    pub(crate) step: u64,
-    pub(crate) next_id: u32,
-    pub(crate) p: Particles,
-    pub(crate) nl: VerletList,
-    pub(crate) bodies: Vec<Body>,
-    pub(crate) bc: Vec<BodyContact>,
-    /// first body contact of each particle chunk (derived from `bc`)
-    pub(crate) bc_chunk: Vec<u32>,
-    /// the neighbour list must be rebuilt before the next step
-    pub(crate) dirty: bool,
-    /// cached stability limit (f64 bits; NO_LIMIT when not computed)
-    limit_cache: AtomicU64,
-    threads: usize,
-    pool: Option<ThreadPool>,
-    pub(crate) times: PhaseTimes,
-    pub(crate) scratch: pipeline::Scratch,
+    pub(crate) state: State,
+    pub(crate) pipe: Pipeline,
 }
 
 impl std::fmt::Debug for World {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("World")
-            .field("particles", &self.p.len())
-            .field("bodies", &self.bodies.len())
-            .field("time", &self.time)
-            .field("step", &self.step)
+            .field("particles", &self.state.particles.len())
+            .field("bodies", &self.state.bodies.len())
+            .field("time", &self.state.time)
+            .field("step", &self.state.step)
             .finish()
-    }
-}
-
-fn check_vec(field: &str, v: DVec3) -> DemResult<()> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(DemError::invalid(field, v, "finite"))
     }
 }
 
@@ -237,78 +85,20 @@ impl World {
         gravity: DVec3,
         domain: Domain,
     ) -> DemResult<World> {
-        if materials.is_empty() || materials.len() > u16::MAX as usize {
-            return Err(DemError::invalid(
-                "materials",
-                materials.len(),
-                "1..=65535 materials",
-            ));
-        }
-        for (k, m) in materials.iter().enumerate() {
-            m.validate(&format!("materials[{k}]"))?;
-        }
-        if pair_table.n_materials() != materials.len() {
-            return Err(DemError::invalid(
-                "pair_table.n_materials",
-                pair_table.n_materials(),
-                format!("{} (one per material)", materials.len()),
-            ));
-        }
-        check_vec("gravity", gravity)?;
-        check_vec("domain.min", domain.min)?;
-        check_vec("domain.max", domain.max)?;
-        if !(domain.max.cmpgt(domain.min).all()) {
-            return Err(DemError::invalid(
-                "domain",
-                format!("{:?}", domain),
-                "max > min on every axis",
-            ));
-        }
-        let mut w = World {
-            materials: Vec::new(),
-            pairs: PairTable::new(0),
-            coeffs: Vec::new(),
-            mass_factor: Vec::new(),
-            gravity,
-            domain,
-            cfg: Config::default(),
-            dt: None,
-            time: 0.0,
-            step: 0,
-            next_id: 0,
-            p: Particles::default(),
-            nl: VerletList::default(),
-            bodies: Vec::new(),
-            bc: Vec::new(),
-            bc_chunk: Vec::new(),
-            dirty: true,
-            limit_cache: AtomicU64::new(NO_LIMIT),
-            threads: 1,
-            pool: None,
-            times: PhaseTimes::default(),
-            scratch: pipeline::Scratch::default(),
-        };
-        w.set_materials(materials, pair_table);
-        Ok(w)
+        Ok(World::from_state(State::new(
+            materials, pair_table, gravity, domain,
+        )?))
     }
 
-    pub(crate) fn set_materials(&mut self, materials: Vec<Material>, pairs: PairTable) {
-        let nm = materials.len();
-        let placeholder = crate::material::PairParams::default();
-        self.coeffs = (0..nm * nm)
-            .map(|k| {
-                let (a, b) = (k / nm, k % nm);
-                let p = pairs.get(a as u16, b as u16).unwrap_or(&placeholder);
-                PairCoeffs::new(p, materials[a].yield_strength, materials[b].yield_strength)
-            })
-            .collect();
-        self.mass_factor = materials
-            .iter()
-            .map(|m| 4.0 / 3.0 * std::f64::consts::PI * m.density)
-            .collect();
-        self.materials = materials;
-        self.pairs = pairs;
-        self.limit_cache.store(NO_LIMIT, Ordering::Relaxed);
+    /// A serial world around `state`.
+    pub(crate) fn from_state(state: State) -> World {
+        let pipe = Pipeline::new(&state);
+        World { state, pipe }
+    }
+
+    /// The whole state (what a checkpoint holds).
+    pub fn state(&self) -> &State {
+        &self.state
     }
 
     // ----- building the scene -----
@@ -335,8 +125,8 @@ impl World {
                 "equal lengths",
             ));
         }
-        if (self.next_id as u64) + n as u64 > u32::MAX as u64
-            || self.p.len() + n > crate::neighbour_grid::PAIR_INDEX as usize
+        if (self.state.next_id as u64) + n as u64 > u32::MAX as u64
+            || self.state.particles.len() + n > crate::state::contacts::PAIR_INDEX as usize
         {
             return Err(DemError::invalid(
                 "particle count",
@@ -349,11 +139,11 @@ impl World {
             if !x.is_finite() {
                 return Err(DemError::invalid(format!("positions[{k}]"), x, "finite"));
             }
-            if !(x.cmpge(self.domain.min).all() && x.cmple(self.domain.max).all()) {
+            if !(x.cmpge(self.state.domain.min).all() && x.cmple(self.state.domain.max).all()) {
                 return Err(DemError::invalid(
                     format!("positions[{k}]"),
                     x,
-                    format!("inside the domain {:?}", self.domain),
+                    format!("inside the domain {:?}", self.state.domain),
                 ));
             }
             if !(radii[k].is_finite() && radii[k] > 0.0) {
@@ -363,20 +153,20 @@ impl World {
                     "finite > 0",
                 ));
             }
-            if materials[k] as usize >= self.materials.len() {
+            if materials[k] as usize >= self.state.materials.len() {
                 return Err(DemError::invalid(
                     format!("materials[{k}]"),
                     materials[k],
-                    format!("< {}", self.materials.len()),
+                    format!("< {}", self.state.materials.len()),
                 ));
             }
             if let Some(v) = velocities {
                 check_vec(&format!("velocities[{k}]"), v[k])?;
             }
         }
-        let ids: Vec<u32> = (self.next_id..self.next_id + n as u32).collect();
-        self.next_id += n as u32;
-        let p = &mut self.p;
+        let ids: Vec<u32> = (self.state.next_id..self.state.next_id + n as u32).collect();
+        self.state.next_id += n as u32;
+        let p = &mut self.state.particles;
         p.id.extend_from_slice(&ids);
         p.mat.extend_from_slice(materials);
         p.radius.extend_from_slice(radii);
@@ -390,30 +180,31 @@ impl World {
         p.force.resize(m, DVec3::ZERO);
         p.torque.resize(m, DVec3::ZERO);
         p.roll.resize(m, 0.0);
-        self.dirty = true;
-        self.limit_cache.store(NO_LIMIT, Ordering::Relaxed);
+        self.state.contacts.stale = true;
+        self.pipe.invalidate();
         Ok(ids)
     }
 
     /// Add a rigid body; returns its index.
     pub fn add_body(&mut self, body: Body) -> DemResult<usize> {
         body.validate()?;
-        if body.material as usize >= self.materials.len() {
+        if body.material as usize >= self.state.materials.len() {
             return Err(DemError::invalid(
                 "body.material",
                 body.material,
-                format!("< {}", self.materials.len()),
+                format!("< {}", self.state.materials.len()),
             ));
         }
-        self.bodies.push(body);
-        self.dirty = true;
-        self.limit_cache.store(NO_LIMIT, Ordering::Relaxed);
-        Ok(self.bodies.len() - 1)
+        self.state.bodies.push(body);
+        self.state.contacts.stale = true;
+        self.pipe.invalidate();
+        Ok(self.state.bodies.len() - 1)
     }
 
     /// Replace a body's motion (e.g. release a compaction plate).
     pub fn set_body_motion(&mut self, index: usize, motion: Motion) -> DemResult<()> {
         let b = self
+            .state
             .bodies
             .get_mut(index)
             .ok_or_else(|| DemError::invalid("body index", index, "an added body"))?;
@@ -433,6 +224,7 @@ impl World {
         orientation: DQuat,
     ) -> DemResult<()> {
         let b = self
+            .state
             .bodies
             .get_mut(index)
             .ok_or_else(|| DemError::invalid("body index", index, "an added body"))?;
@@ -443,14 +235,14 @@ impl World {
             (b.position, b.orientation) = old;
             return Err(e);
         }
-        self.dirty = true;
+        self.state.contacts.stale = true;
         Ok(())
     }
 
     /// Set gravity [m/s^2].
     pub fn set_gravity(&mut self, g: DVec3) -> DemResult<()> {
         check_vec("gravity", g)?;
-        self.gravity = g;
+        self.state.gravity = g;
         Ok(())
     }
 
@@ -461,8 +253,8 @@ impl World {
                 return Err(DemError::invalid("skin", s, "finite > 0"));
             }
         }
-        self.cfg.skin = skin;
-        self.dirty = true;
+        self.state.config.skin = skin;
+        self.state.contacts.stale = true;
         Ok(())
     }
 
@@ -471,7 +263,7 @@ impl World {
         if !(v.is_finite() && v > 0.0) {
             return Err(DemError::invalid("max_speed", v, "finite > 0"));
         }
-        self.cfg.max_speed = v;
+        self.state.config.max_speed = v;
         Ok(())
     }
 
@@ -480,49 +272,33 @@ impl World {
         if !(f.is_finite() && f > 0.0 && f <= 1.0) {
             return Err(DemError::invalid("safety", f, "0 < f <= 1"));
         }
-        self.cfg.safety = f;
+        self.state.config.safety = f;
         Ok(())
     }
 
     /// Current settings.
     pub fn config(&self) -> Config {
-        self.cfg
+        self.state.config
     }
 
     /// Number of worker threads (1 = serial). Results are bitwise the same for any number.
     pub fn set_threads(&mut self, n: usize) -> DemResult<()> {
-        if n == 0 {
-            return Err(DemError::invalid("threads", n, ">= 1"));
-        }
-        self.pool = if n == 1 {
-            None
-        } else {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| {
-                        DemError::invalid("threads", n, format!("a pool could be built ({e})"))
-                    })?,
-            )
-        };
-        self.threads = n;
-        Ok(())
+        self.pipe.set_threads(n)
     }
 
     /// Number of worker threads.
     pub fn threads(&self) -> usize {
-        self.threads
+        self.pipe.threads()
     }
 
     /// Time spent per phase of the step (a rough profile).
     pub fn phase_times(&self) -> PhaseTimes {
-        self.times
+        self.pipe.times
     }
 
     /// Reset [`phase_times`](Self::phase_times).
     pub fn reset_phase_times(&mut self) {
-        self.times = PhaseTimes::default();
+        self.pipe.times = PhaseTimes::default();
     }
 
     // ----- time step -----
@@ -536,61 +312,13 @@ impl World {
     /// stable for dt < 2 sqrt(m/K): the limit keeps a factor 2 from it. Infinite with no
     /// particles. Errors when a material pair in use has no entry in the pair table.
     pub fn stability_limit(&self) -> DemResult<f64> {
-        let cached = self.limit_cache.load(Ordering::Relaxed);
-        if cached != NO_LIMIT {
-            return Ok(f64::from_bits(cached));
-        }
-        let nm = self.materials.len();
-        let mut rmax = vec![0.0f64; nm];
-        let mut mmin = vec![f64::INFINITY; nm];
-        let mut present = vec![false; nm];
-        for k in 0..self.p.len() {
-            let (m, r) = (self.p.mat[k] as usize, self.p.radius[k]);
-            present[m] = true;
-            rmax[m] = rmax[m].max(r);
-            mmin[m] = mmin[m].min(self.mass_factor[m] * r * r * r);
-        }
-        let mut limit = f64::INFINITY;
-        let kmax = |a: usize, b: usize, req: f64| -> DemResult<f64> {
-            let p = self.pairs.get(a as u16, b as u16).ok_or_else(|| {
-                DemError::invalid(
-                    "pair_table",
-                    format!("({a}, {b})"),
-                    "an entry for every material pair in use",
-                )
-            })?;
-            let c = PairCoeffs::new(
-                p,
-                self.materials[a].yield_strength,
-                self.materials[b].yield_strength,
-            );
-            let k1 = c.k1_per_req * req;
-            Ok((k1 * c.k2_over_k1).max(3.5 * c.n_k * k1))
-        };
-        for a in 0..nm {
-            if !present[a] {
-                continue;
-            }
-            for b in a..nm {
-                if present[b] {
-                    let req = rmax[a] * rmax[b] / (rmax[a] + rmax[b]);
-                    let meq = mmin[a] * mmin[b] / (mmin[a] + mmin[b]);
-                    limit = limit.min((meq / kmax(a, b, req)?).sqrt());
-                }
-            }
-            for body in &self.bodies {
-                let b = body.material as usize;
-                limit = limit.min((mmin[a] / kmax(a, b, rmax[a])?).sqrt());
-            }
-        }
-        self.limit_cache.store(limit.to_bits(), Ordering::Relaxed);
-        Ok(limit)
+        self.pipe.stability_limit(&self.state)
     }
 
     /// Default time step f sqrt(m_eq,min / K_max) with the safety factor f (default
     /// [`DEFAULT_SAFETY`] = 0.2; note K_max includes K2 = K1 / e^2, the stiff branch).
     pub fn critical_time_step(&self) -> DemResult<f64> {
-        Ok(self.cfg.safety * self.stability_limit()?)
+        Ok(self.state.config.safety * self.stability_limit()?)
     }
 
     /// Set the time step; refused above [`stability_limit`](Self::stability_limit).
@@ -602,13 +330,13 @@ impl World {
         if dt > limit {
             return Err(DemError::UnstableTimeStep { dt, limit });
         }
-        self.dt = Some(dt);
+        self.state.dt = Some(dt);
         Ok(())
     }
 
     /// The time step that the next step uses.
     pub fn time_step(&self) -> DemResult<f64> {
-        match self.dt {
+        match self.state.dt {
             Some(dt) => Ok(dt),
             None => self.critical_time_step(),
         }
@@ -635,8 +363,8 @@ impl World {
             return Err(DemError::UnstableTimeStep { dt, limit });
         }
         for k in 0..n {
-            self.step_once(dt)?;
-            if every > 0 && (k + 1) % every == 0 && !progress(self.step) {
+            self.pipe.step(&mut self.state, dt)?;
+            if every > 0 && (k + 1) % every == 0 && !progress(self.state.step) {
                 return Ok(k + 1);
             }
         }
@@ -647,144 +375,140 @@ impl World {
 
     /// Number of particles.
     pub fn n_particles(&self) -> usize {
-        self.p.len()
+        self.state.particles.len()
     }
     /// Simulated time [s].
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
     /// Steps done.
     pub fn step_count(&self) -> u64 {
-        self.step
+        self.state.step
     }
     /// Gravity [m/s^2].
     pub fn gravity(&self) -> DVec3 {
-        self.gravity
+        self.state.gravity
     }
     /// Domain box.
     pub fn domain(&self) -> Domain {
-        self.domain
+        self.state.domain
     }
     /// Materials.
     pub fn materials(&self) -> &[Material] {
-        &self.materials
+        &self.state.materials
     }
     /// Pair table.
     pub fn pair_table(&self) -> &PairTable {
-        &self.pairs
+        &self.state.pairs
     }
     /// Particle ids in the engine's current order (all other per-particle slices use this order,
     /// which changes at neighbour rebuilds).
     pub fn ids(&self) -> &[u32] {
-        &self.p.id
+        &self.state.particles.id
     }
     /// Index of each particle in the current order, listed by id: `order_by_id()[k]` is the index
     /// of the k-th smallest id (ids are dense 0..n when no particle was removed).
     pub fn order_by_id(&self) -> Vec<usize> {
-        let mut o: Vec<usize> = (0..self.p.len()).collect();
-        o.sort_unstable_by_key(|&k| self.p.id[k]);
+        let mut o: Vec<usize> = (0..self.state.particles.len()).collect();
+        o.sort_unstable_by_key(|&k| self.state.particles.id[k]);
         o
     }
     /// Radii [m].
     pub fn radii(&self) -> &[f64] {
-        &self.p.radius
+        &self.state.particles.radius
     }
     /// Material ids.
     pub fn material_ids(&self) -> &[u16] {
-        &self.p.mat
+        &self.state.particles.mat
     }
     /// Positions [m].
     pub fn positions(&self) -> &[DVec3] {
-        &self.p.pos
+        &self.state.particles.pos
     }
     /// Velocities [m/s].
     pub fn velocities(&self) -> &[DVec3] {
-        &self.p.vel
+        &self.state.particles.vel
     }
     /// Angular velocities [rad/s].
     pub fn omegas(&self) -> &[DVec3] {
-        &self.p.omega
+        &self.state.particles.omega
     }
     /// Sum of the contact forces on each particle in the last step [N] (gravity excluded).
     pub fn contact_forces(&self) -> &[DVec3] {
-        &self.p.force
+        &self.state.particles.force
     }
     /// Sum of the contact torques r_con x F_t on each particle in the last step [N m]
     /// (rolling torques excluded: see [`rolling_torques`](Self::rolling_torques)).
     pub fn contact_torques(&self) -> &[DVec3] {
-        &self.p.torque
+        &self.state.particles.torque
     }
     /// Sum of the rolling-torque magnitudes sum mu_r F_n^s r_con on each particle in the last step
     /// [N m]; the torque acts along -omega_hat, clamped so that it never reverses the spin.
     pub fn rolling_torques(&self) -> &[f64] {
-        &self.p.roll
+        &self.state.particles.roll
     }
     /// Positions as a flat array x0 y0 z0 x1 ... (same order as [`ids`](Self::ids)).
     pub fn positions_flat(&self) -> &[f64] {
-        flat(&self.p.pos)
+        flat(&self.state.particles.pos)
     }
     /// Velocities as a flat array.
     pub fn velocities_flat(&self) -> &[f64] {
-        flat(&self.p.vel)
+        flat(&self.state.particles.vel)
     }
     /// Angular velocities as a flat array.
     pub fn omegas_flat(&self) -> &[f64] {
-        flat(&self.p.omega)
+        flat(&self.state.particles.omega)
     }
     /// Contact forces as a flat array.
     pub fn contact_forces_flat(&self) -> &[f64] {
-        flat(&self.p.force)
+        flat(&self.state.particles.force)
     }
     /// Bodies.
     pub fn bodies(&self) -> &[Body] {
-        &self.bodies
+        &self.state.bodies
     }
     /// One body.
     pub fn body(&self, index: usize) -> Option<&Body> {
-        self.bodies.get(index)
+        self.state.bodies.get(index)
     }
     /// Force on a body from the particles in the last step [N].
     pub fn body_force(&self, index: usize) -> Option<DVec3> {
-        self.bodies.get(index).map(|b| b.force)
+        self.state.bodies.get(index).map(|b| b.force)
     }
     /// Torque on a body about its reference point in the last step [N m].
     pub fn body_torque(&self, index: usize) -> Option<DVec3> {
-        self.bodies.get(index).map(|b| b.torque)
+        self.state.bodies.get(index).map(|b| b.torque)
     }
     /// Spin of a body about its axle [rad/s] (0 without an axle).
     pub fn body_spin(&self, index: usize) -> Option<f64> {
-        self.bodies.get(index).map(|b| b.spin(self.time))
+        self.state
+            .bodies
+            .get(index)
+            .map(|b| b.spin(self.state.time))
     }
 
     // ----- diagnostics -----
 
-    pub(crate) fn reset_scratch(&mut self) {
-        self.scratch
-            .resize(self.p.len().div_ceil(CHUNK), self.bodies.len());
-        self.limit_cache.store(NO_LIMIT, Ordering::Relaxed);
-    }
-
     pub(crate) fn mass(&self, k: usize) -> f64 {
-        let r = self.p.radius[k];
-        self.mass_factor[self.p.mat[k] as usize] * r * r * r
+        self.state.mass(k)
     }
 
     /// Kinetic energy, translational plus rotational (I = 2/5 m r^2) [J].
     pub fn kinetic_energy(&self) -> f64 {
-        (0..self.p.len())
+        (0..self.state.particles.len())
             .map(|k| {
                 let m = self.mass(k);
-                let r = self.p.radius[k];
-                0.5 * m * self.p.vel[k].length_squared()
-                    + 0.5 * 0.4 * m * r * r * self.p.omega[k].length_squared()
+                let r = self.state.particles.radius[k];
+                0.5 * m * self.state.particles.vel[k].length_squared()
+                    + 0.5 * 0.4 * m * r * r * self.state.particles.omega[k].length_squared()
             })
             .sum()
     }
 
     /// Potential energy in gravity, sum -m g.x [J] (zero at the origin).
     pub fn gravitational_energy(&self) -> f64 {
-        (0..self.p.len())
-            .map(|k| -self.mass(k) * self.gravity.dot(self.p.pos[k]))
+        (0..self.state.particles.len())
+            .map(|k| -self.mass(k) * self.state.gravity.dot(self.state.particles.pos[k]))
             .sum()
     }
 
@@ -793,7 +517,7 @@ impl World {
     /// the potential energy when e = 1 and there is no friction.
     pub fn elastic_energy(&self) -> f64 {
         let mut e = 0.0;
-        self.for_each_contact(|c, info, req| {
+        self.pipe.for_each_contact(&self.state, |c, info, req| {
             e += crate::contact::stored_energy(
                 c,
                 req,
@@ -811,7 +535,8 @@ impl World {
     /// forces are the ones the next step applies.
     pub fn contacts(&self) -> Vec<ContactInfo> {
         let mut out = Vec::new();
-        self.for_each_contact(|_, info, _| out.push(info));
+        self.pipe
+            .for_each_contact(&self.state, |_, info, _| out.push(info));
         out
     }
 
@@ -819,9 +544,13 @@ impl World {
     /// current order: equal states give equal hashes.
     pub fn state_hash(&self) -> u64 {
         let mut h = Fnv64::new();
-        for k in 0..self.p.len() {
-            h.write(&self.p.id[k].to_le_bytes());
-            for v in [self.p.pos[k], self.p.vel[k], self.p.omega[k]] {
+        for k in 0..self.state.particles.len() {
+            h.write(&self.state.particles.id[k].to_le_bytes());
+            for v in [
+                self.state.particles.pos[k],
+                self.state.particles.vel[k],
+                self.state.particles.omega[k],
+            ] {
                 h.write_f64(v.x);
                 h.write_f64(v.y);
                 h.write_f64(v.z);
@@ -834,43 +563,23 @@ impl World {
     /// particles [bytes]: particle arrays, Verlet list with history, body contacts and scratch.
     /// Transient buffers of a neighbour rebuild are not counted.
     pub fn bytes_per_particle(&self) -> f64 {
-        fn cap<T>(v: &Vec<T>) -> usize {
-            v.capacity() * std::mem::size_of::<T>()
-        }
-        let p = &self.p;
-        let mut b =
-            cap(&p.id) + cap(&p.mat) + cap(&p.radius) + cap(&p.pos) + cap(&p.vel) + cap(&p.omega);
-        b += cap(&p.force) + cap(&p.torque) + cap(&p.roll);
-        b += cap(&self.nl.offsets) + cap(&self.nl.j) + cap(&self.nl.hist);
-        b += cap(&self.bc) + cap(&self.bc_chunk);
-        b += self.scratch.bytes();
-        b as f64 / self.p.len().max(1) as f64
+        let (a, l, o, _) = self.memory_breakdown();
+        a + l + o
     }
 
     /// Breakdown of [`bytes_per_particle`](Self::bytes_per_particle): (particle arrays, pair list,
     /// body contacts and scratch), plus the candidate pairs per particle.
     pub fn memory_breakdown(&self) -> (f64, f64, f64, f64) {
-        fn cap<T>(v: &Vec<T>) -> usize {
-            v.capacity() * std::mem::size_of::<T>()
-        }
-        let n = self.p.len().max(1) as f64;
-        let p = &self.p;
-        let a = cap(&p.id)
-            + cap(&p.mat)
-            + cap(&p.radius)
-            + cap(&p.pos)
-            + cap(&p.vel)
-            + cap(&p.omega)
-            + cap(&p.force)
-            + cap(&p.torque)
-            + cap(&p.roll);
-        let l = cap(&self.nl.offsets) + cap(&self.nl.j) + cap(&self.nl.hist);
-        let o = cap(&self.bc) + cap(&self.bc_chunk) + self.scratch.bytes();
+        let n = self.state.particles.len().max(1) as f64;
+        let a = self.state.particles.bytes();
+        let nl = &self.state.contacts.pairs;
+        let l = cap(&nl.offsets) + cap(&nl.j) + cap(&nl.hist);
+        let o = cap(&self.state.contacts.bodies) + self.pipe.bytes();
         (
             a as f64 / n,
             l as f64 / n,
             o as f64 / n,
-            self.nl.j.len() as f64 / n,
+            nl.j.len() as f64 / n,
         )
     }
 }

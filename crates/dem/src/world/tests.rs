@@ -70,7 +70,13 @@ pub(crate) fn steel() -> Material {
 
 /// A soil (0) / steel (1) world under gravity with soil-soil pair `ss`, soil-steel and steel-steel
 /// pair `sw`, soil of yield strength `yield_strength`, and steel walls on the box [lo, hi] (no lid).
-pub(crate) fn soil_in_steel_box(ss: PairParams, sw: PairParams, yield_strength: f64, lo: DVec3, hi: DVec3) -> World {
+pub(crate) fn soil_in_steel_box(
+    ss: PairParams,
+    sw: PairParams,
+    yield_strength: f64,
+    lo: DVec3,
+    hi: DVec3,
+) -> World {
     let t = PairTable::new(2)
         .with(0, 0, ss)
         .unwrap()
@@ -217,6 +223,100 @@ fn restitution_sphere_plane() {
     assert_eq!(w.body_force(0).unwrap(), DVec3::ZERO);
 }
 
+/// Closed-form restitution of a head-on collision of the hysteretic spring with the normal
+/// dashpot c = n_c 2 beta(e) sqrt(m K1) (eqs. 21-27), relative mass `m`, approach speed 1. Three
+/// phases of linear ODEs in the overlap U:
+/// 1. loading on K1 with damping ratio z1 = c / (2 sqrt(m K1)) from U = 0, U' = v0 until U' = 0:
+///    U_max = (v0 / w1) exp(-z1 acos(z1) / sqrt(1 - z1^2)); then U_0 = U_max (1 - e^2) (eq. 25);
+/// 2. unloading on K2 = K1 / e^2 (damping ratio z2 = c / (2 sqrt(m K2))) from rest at
+///    y = U - U_0 = U_max e^2 until the spring force is zero (y = 0), where the speed is
+///    y_0 w2 exp(-z2 (pi - acos z2) / sqrt(1 - z2^2));
+/// 3. the spring is unloaded (F_n^s = 0, U_0 follows U) and only the dashpot acts until the
+///    overlap closes: m dv = -c dU, so the speed drops by (c / m) U_0.
+fn damped_restitution(e: f64, n_c: f64, m: f64, k1: f64) -> f64 {
+    let c = crate::contact::damping::normal_coefficient(n_c, e, m, k1);
+    let osc = |k: f64| ((k / m).sqrt(), c / (2.0 * (m * k).sqrt()));
+    let (w1, z1) = osc(k1);
+    let u_max = (-z1 * z1.acos() / (1.0 - z1 * z1).sqrt()).exp() / w1;
+    let u0 = u_max * (1.0 - e * e);
+    let (w2, z2) = osc(k1 / (e * e));
+    let pi = std::f64::consts::PI;
+    let v_spring_free = (u_max - u0) * w2 * (-z2 * (pi - z2.acos()) / (1.0 - z2 * z2).sqrt()).exp();
+    v_spring_free - c / m * u0
+}
+
+/// Rebound speed ratio of two equal spheres colliding head-on at +-v0 with damping factor `n_c`,
+/// time step T / `steps_per_t` with T = pi sqrt(m_eq / K1).
+fn damped_collision(e: f64, n_c: f64, steps_per_t: f64) -> (f64, f64) {
+    let (lo, hi) = big();
+    let p = PairParams {
+        n_c,
+        ..frictionless(e)
+    };
+    let mut w = world1(p, DVec3::ZERO, lo, hi);
+    let r = 0.01;
+    let v0 = 0.2;
+    let gap = 1e-5;
+    w.add_particles(
+        &[
+            DVec3::new(-r - gap, 0.0, 0.0),
+            DVec3::new(r + gap, 0.0, 0.0),
+        ],
+        &[r, r],
+        &[0, 0],
+        Some(&[DVec3::X * v0, -DVec3::X * v0]),
+    )
+    .unwrap();
+    let meq = w.mass(0) / 2.0;
+    let k1 = 5.0 * (r / 2.0) * 1e7;
+    let t = std::f64::consts::PI * (meq / k1).sqrt();
+    let dt = t / steps_per_t;
+    w.set_time_step(dt).unwrap();
+    let mut was_closed = false;
+    // approach, then step until the contact has opened again
+    for _ in 0..(gap / v0 / dt) as u64 + (10.0 * steps_per_t) as u64 {
+        w.step(1).unwrap();
+        let closed = !w.contacts().is_empty();
+        if was_closed && !closed {
+            break;
+        }
+        was_closed |= closed;
+    }
+    assert!(
+        was_closed && w.contacts().is_empty(),
+        "collided and separated"
+    );
+    let by_id = w.order_by_id();
+    let (va, vb) = (w.velocities()[by_id[0]].x, w.velocities()[by_id[1]].x);
+    ((vb - va) / (2.0 * v0), damped_restitution(e, n_c, meq, k1))
+}
+
+/// Head-on collision with the normal dashpot on (n_c = 1): the rebound ratio against the
+/// closed form of [`damped_restitution`], for two restitutions. The residual is the integrator's
+/// error, first order in dt with a constant that oscillates with where the contact's start and
+/// end fall between steps: measured |error| 6.4e-5 at T / 2000 and 7.3e-6 (e = 0.5), 2.3e-8
+/// (e = 0.8) at T / 20000, falling to 1.5e-7 at T / 640000, so the tolerance 2.5e-5 at T / 20000
+/// is 0.5 dt / T. A dashpot off by sqrt(2), or off in any phase, moves the ratio by more than
+/// 400 times that (checked on the closed form).
+#[test]
+fn damped_head_on_collision_matches_closed_form() {
+    let tol = 2.5e-5;
+    for e in [0.8, 0.5] {
+        let (num, exact) = damped_collision(e, 1.0, 20000.0);
+        assert!(
+            (num - exact).abs() < tol,
+            "e = {e}: {num} vs closed form {exact}"
+        );
+        // the test can tell: n_c = 1 damps well below e, and sqrt(2) n_c is far off
+        assert!(exact < e - 0.05);
+        let r = 0.01;
+        let meq = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r / 2.0;
+        let k1 = 5.0 * (r / 2.0) * 1e7;
+        let off = damped_restitution(e, std::f64::consts::SQRT_2, meq, k1);
+        assert!((off - exact).abs() > 400.0 * tol, "{off} vs {exact}");
+    }
+}
+
 // ---------------------------------------------------------------- sliding and rolling
 
 /// A sphere resting on a plane at its static overlap (U_n = m g / K1 on the loading branch, so
@@ -319,7 +419,7 @@ fn rolling_sphere_decelerates_as_type_a_predicts() {
         Some(&[DVec3::X * v0]),
     )
     .unwrap();
-    w.p.omega[0] = DVec3::new(0.0, v0 / rp, 0.0);
+    w.state.particles.omega[0] = DVec3::new(0.0, v0 / rp, 0.0);
     let dt = w.critical_time_step().unwrap();
     w.set_time_step(dt).unwrap();
     let a_exact = -mu_r * g * rp * rp / (0.4 * r * r + rp * rp);
@@ -430,7 +530,7 @@ fn cohesive_contact_holds_until_pull_off() {
 /// v_{n+1} + dt F(x_{n+1}) / (2 m), with F(x_{n+1}) the contact forces that the next step applies
 /// (exactly [`World::contacts`]). With it the energy error is second order in dt.
 fn leapfrog_energy(w: &World) -> f64 {
-    let dt = w.dt.unwrap();
+    let dt = w.state.dt.unwrap();
     let n = w.n_particles();
     let mut index = vec![0usize; n];
     for (k, &id) in w.ids().iter().enumerate() {
@@ -598,7 +698,7 @@ fn bitwise_equal_for_any_thread_count() {
         w.set_threads(threads).unwrap();
         w.step(300).unwrap();
         assert!(
-            w.nl.n_blocks(w.n_particles()) >= 4,
+            w.state.contacts.pairs.n_blocks(w.n_particles()) >= 4,
             "several blocks exercised"
         );
         hashes.push((
@@ -639,9 +739,8 @@ fn checkpoint_restart_is_bitwise_identical() {
     assert_eq!(c.state_hash(), a.state_hash(), "restart continues bitwise");
     assert_eq!(c.bodies()[5].position, a.bodies()[5].position);
     assert_eq!(c.bodies()[5].force, a.bodies()[5].force);
-    // a fresh world from the file and the shapes
-    let shapes: Vec<BodyShape> = a.bodies().iter().map(|b| b.shape.clone()).collect();
-    let mut d = World::from_checkpoint(&path, shapes).unwrap();
+    // a fresh world from the file alone (the shapes are in it)
+    let mut d = World::from_checkpoint(&path).unwrap();
     d.set_threads(2).unwrap();
     d.step(200).unwrap();
     assert_eq!(d.state_hash(), a.state_hash(), "fresh world, 2 threads");
@@ -674,20 +773,95 @@ fn corrupted_checkpoint_is_rejected() {
         w.load_checkpoint(&bad_path),
         Err(DemError::BadCheckpoint(_))
     ));
+    // a checkpoint of the old hand-written format (version 1) is refused by its version
+    let mut old = good.clone();
+    old[8..12].copy_from_slice(&1u32.to_le_bytes());
+    std::fs::write(&bad_path, &old).unwrap();
+    match w.load_checkpoint(&bad_path) {
+        Err(DemError::BadCheckpoint(m)) => assert!(m.contains("format version 1"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    // a world with other bodies and materials becomes the checkpoint's world, shapes included
     let mut other = world1(
         PairParams::default(),
         DVec3::ZERO,
         DVec3::splat(-1.0),
         DVec3::splat(1.0),
     );
+    other.load_checkpoint(&path).unwrap();
     assert!(
-        matches!(
-            other.load_checkpoint(&path),
-            Err(DemError::BadCheckpoint(_))
-        ),
-        "different bodies"
+        other.state() == w.state(),
+        "the whole state comes from the file"
     );
-    w.load_checkpoint(&path).unwrap();
+    assert_eq!(other.bodies().len(), 6);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every kind of shape, with its pose and motion, survives a checkpoint: a world read from the
+/// file alone equals the one that wrote it, and both step on to the same bits.
+#[test]
+fn checkpoint_holds_the_shapes() {
+    use dem_geometry::{BoxContainer, Cylinder, CylinderKind, Disc, SolidBox, TriMesh};
+    let dir = std::env::temp_dir().join(format!("dem-shapes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.ckpt");
+    let mut w = busy_world(300, 5);
+    let tetra = TriMesh::new(
+        vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(0.02, 0.0, 0.0),
+            DVec3::new(0.0, 0.02, 0.0),
+            DVec3::new(0.0, 0.0, 0.02),
+        ],
+        vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    )
+    .unwrap();
+    let shapes: Vec<BodyShape> = vec![
+        Disc::with_edge(0.1, 0.004, 16f64.to_radians(), 0.0005)
+            .unwrap()
+            .into(),
+        Cylinder::new(
+            0.02,
+            0.03,
+            CylinderKind::Solid {
+                top: true,
+                bottom: false,
+            },
+        )
+        .unwrap()
+        .into(),
+        SolidBox::new(DVec3::new(0.01, 0.02, 0.01)).unwrap().into(),
+        BoxContainer::new(DVec3::new(0.3, 0.3, 0.3), true)
+            .unwrap()
+            .into(),
+        tetra.into(),
+    ];
+    let spin = Motion::FreeAxle {
+        velocity: DVec3::new(0.01, 0.0, 0.0),
+        axle: DVec3::Z,
+        inertia: 1e-3,
+        bearing_torque: 1e-4,
+        bearing_coeff: 0.01,
+        spin: 0.5,
+    };
+    for (k, shape) in shapes.into_iter().enumerate() {
+        let at = DVec3::new(0.03 + 0.025 * k as f64, 0.08, 0.3);
+        let q = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.3 * k as f64);
+        w.add_body(Body::new(shape, at, q, 1, spin.clone()))
+            .unwrap();
+    }
+    w.step(30).unwrap();
+    w.save_checkpoint(&path).unwrap();
+    let mut r = World::from_checkpoint(&path).unwrap();
+    assert!(r.state() == w.state());
+    assert!(matches!(r.bodies()[6].shape, BodyShape::Disc(_)));
+    w.step(30).unwrap();
+    r.step(30).unwrap();
+    assert_eq!(r.state_hash(), w.state_hash());
+    assert_eq!(
+        r.body(6).unwrap().orientation,
+        w.body(6).unwrap().orientation
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -712,7 +886,7 @@ fn time_step_above_limit_is_refused() {
     // the default skin is the documented fraction of the smallest radius
     w.step(1).unwrap();
     let rmin = w.radii().iter().copied().fold(f64::INFINITY, f64::min);
-    assert_eq!(w.nl.skin, DEFAULT_SKIN_FRACTION * rmin);
+    assert_eq!(w.state.contacts.pairs.skin, DEFAULT_SKIN_FRACTION * rmin);
 }
 
 #[test]
@@ -922,7 +1096,7 @@ fn servo_plate_law() {
 /// sticking and sliding.
 #[test]
 fn batch_kernels_agree_bitwise() {
-    use super::pipeline::{run_generic, Batch};
+    use crate::pipeline::pairs::{run_generic, Batch};
     #[cfg(target_arch = "x86_64")]
     {
         if !std::is_x86_feature_detected!("avx2") {
@@ -933,7 +1107,7 @@ fn batch_kernels_agree_bitwise() {
             let mut a = Batch::random(&mut rng);
             let mut b = a;
             run_generic(&mut a, 1e-5);
-            super::pipeline::run_avx2(&mut b, 1e-5);
+            crate::pipeline::pairs::run_avx2(&mut b, 1e-5);
             assert!(a.bits() == b.bits());
         }
     }

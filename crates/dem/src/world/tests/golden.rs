@@ -66,7 +66,7 @@ fn golden_world() -> World {
     w.add_particles(&pos, &rad, &vec![0; n], Some(&vel))
         .unwrap();
     for k in 0..n {
-        w.p.omega[k] = 20.0
+        w.state.particles.omega[k] = 20.0
             * DVec3::new(
                 rng.uniform() - 0.5,
                 rng.uniform() - 0.5,

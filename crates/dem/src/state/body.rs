@@ -6,15 +6,15 @@
 //! and torques are accumulated each step; the torque is about the body's reference point
 //! (its `position`).
 use crate::error::{DemError, DemResult};
-use crate::hash::Fnv64;
 use dem_geometry::{Aabb, AnyShape, Shape};
 use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
 
 /// The shape type held by a body: any shape of `dem-geometry`, as one enum (no trait objects).
 pub type BodyShape = AnyShape;
 
 /// A spin rate about an axle [rad/s]: constant or a piecewise-linear function of time.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum SpinRate {
     /// Constant omega.
     Constant(f64),
@@ -48,7 +48,8 @@ impl SpinRate {
             }
         }
     }
-    fn validate(&self) -> DemResult<()> {
+    /// Check that the rate is finite and the points' times do not decrease.
+    pub fn validate(&self) -> DemResult<()> {
         match self {
             SpinRate::Constant(w) if !w.is_finite() => Err(DemError::invalid("spin", w, "finite")),
             SpinRate::PiecewiseLinear(pts) => {
@@ -74,7 +75,7 @@ impl SpinRate {
 }
 
 /// How a body moves.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Motion {
     /// Does not move.
     Fixed,
@@ -112,8 +113,173 @@ pub enum Motion {
     },
 }
 
+impl Motion {
+    /// The motion's name: "fixed", "prescribed", "free_axle" or "servo_plate".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Motion::Fixed => "fixed",
+            Motion::Prescribed { .. } => "prescribed",
+            Motion::FreeAxle { .. } => "free_axle",
+            Motion::ServoPlate { .. } => "servo_plate",
+        }
+    }
+
+    /// Whether the body never moves.
+    pub fn is_fixed(&self) -> bool {
+        matches!(self, Motion::Fixed)
+    }
+
+    /// Check the parameters.
+    pub fn validate(&self) -> DemResult<()> {
+        let unit = |name: &str, v: DVec3| {
+            if v.is_finite() && (v.length() - 1.0).abs() < 1e-9 {
+                Ok(())
+            } else {
+                Err(DemError::invalid(name, v, "unit vector"))
+            }
+        };
+        let fin = |name: &str, v: f64, min: f64| {
+            if v.is_finite() && v >= min {
+                Ok(())
+            } else {
+                Err(DemError::invalid(name, v, format!("finite >= {min}")))
+            }
+        };
+        let finite_velocity = |v: &DVec3| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(DemError::invalid("motion.velocity", v, "finite"))
+            }
+        };
+        match self {
+            Motion::Fixed => Ok(()),
+            Motion::Prescribed {
+                velocity,
+                axle,
+                spin,
+            } => {
+                finite_velocity(velocity)?;
+                unit("motion.axle", *axle)?;
+                spin.validate()
+            }
+            Motion::FreeAxle {
+                velocity,
+                axle,
+                inertia,
+                bearing_torque,
+                bearing_coeff,
+                spin,
+            } => {
+                finite_velocity(velocity)?;
+                unit("motion.axle", *axle)?;
+                if !(inertia.is_finite() && *inertia > 0.0) {
+                    return Err(DemError::invalid("motion.inertia", inertia, "finite > 0"));
+                }
+                fin("motion.bearing_torque", *bearing_torque, 0.0)?;
+                fin("motion.bearing_coeff", *bearing_coeff, 0.0)?;
+                fin("motion.spin", *spin, f64::MIN)
+            }
+            Motion::ServoPlate {
+                normal,
+                target_pressure,
+                area,
+                gain,
+                max_speed,
+                speed,
+            } => {
+                unit("motion.normal", *normal)?;
+                fin("motion.target_pressure", *target_pressure, 0.0)?;
+                if !(area.is_finite() && *area > 0.0) {
+                    return Err(DemError::invalid("motion.area", area, "finite > 0"));
+                }
+                fin("motion.gain", *gain, 0.0)?;
+                fin("motion.max_speed", *max_speed, 0.0)?;
+                fin("motion.speed", *speed, f64::MIN)
+            }
+        }
+    }
+
+    /// Translational velocity [m/s, world frame].
+    pub fn velocity(&self) -> DVec3 {
+        match self {
+            Motion::Fixed => DVec3::ZERO,
+            Motion::Prescribed { velocity, .. } | Motion::FreeAxle { velocity, .. } => *velocity,
+            Motion::ServoPlate { normal, speed, .. } => *speed * *normal,
+        }
+    }
+
+    /// Spin about the axle [rad/s] at time `t` (0 without an axle).
+    pub fn spin(&self, t: f64) -> f64 {
+        match self {
+            Motion::Prescribed { spin, .. } => spin.at(t),
+            Motion::FreeAxle { spin, .. } => *spin,
+            Motion::Fixed | Motion::ServoPlate { .. } => 0.0,
+        }
+    }
+
+    /// Axle direction in the body frame, if the motion has one.
+    pub fn axle(&self) -> Option<DVec3> {
+        match self {
+            Motion::Prescribed { axle, .. } | Motion::FreeAxle { axle, .. } => Some(*axle),
+            Motion::Fixed | Motion::ServoPlate { .. } => None,
+        }
+    }
+
+    /// Advance the motion's state by `dt` from time `t`, given the particles' `force` and `torque`
+    /// on the body in this step and the axle in the world frame. Returns the displacement of the
+    /// reference point and the rotation angle about the axle over the step (symplectic Euler: the
+    /// new velocities move the pose).
+    pub(crate) fn advance(
+        &mut self,
+        force: DVec3,
+        torque: DVec3,
+        axle_world: Option<DVec3>,
+        t: f64,
+        dt: f64,
+    ) -> (DVec3, f64) {
+        let omega_now = self.spin(t);
+        match self {
+            Motion::Fixed => (DVec3::ZERO, 0.0),
+            Motion::Prescribed { velocity, .. } => (*velocity * dt, omega_now * dt),
+            Motion::FreeAxle {
+                velocity,
+                inertia,
+                bearing_torque,
+                bearing_coeff,
+                spin,
+                ..
+            } => {
+                let a = axle_world.expect("free axle has an axle");
+                let m_axle = torque.dot(a);
+                let m_bear = *bearing_torque + *bearing_coeff * force.length();
+                let w = *spin + dt * m_axle / *inertia;
+                let d = dt * m_bear / *inertia;
+                *spin = if w.abs() <= d {
+                    0.0
+                } else {
+                    w - d * w.signum()
+                };
+                (*velocity * dt, *spin * dt)
+            }
+            Motion::ServoPlate {
+                normal,
+                target_pressure,
+                area,
+                gain,
+                max_speed,
+                speed,
+            } => {
+                let p = -force.dot(*normal) / *area;
+                *speed = (*gain * (*target_pressure - p)).clamp(-*max_speed, *max_speed);
+                (*speed * *normal * dt, 0.0)
+            }
+        }
+    }
+}
+
 /// A rigid body.
-#[derive(Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Body {
     /// Shape in the body's own frame.
     pub shape: BodyShape,
@@ -167,98 +333,22 @@ impl Body {
                 "unit quaternion",
             ));
         }
-        let unit = |name: &str, v: DVec3| {
-            if v.is_finite() && (v.length() - 1.0).abs() < 1e-9 {
-                Ok(())
-            } else {
-                Err(DemError::invalid(name, v, "unit vector"))
-            }
-        };
-        let fin = |name: &str, v: f64, min: f64| {
-            if v.is_finite() && v >= min {
-                Ok(())
-            } else {
-                Err(DemError::invalid(name, v, format!("finite >= {min}")))
-            }
-        };
-        match &self.motion {
-            Motion::Fixed => Ok(()),
-            Motion::Prescribed {
-                velocity,
-                axle,
-                spin,
-            } => {
-                if !velocity.is_finite() {
-                    return Err(DemError::invalid("motion.velocity", velocity, "finite"));
-                }
-                unit("motion.axle", *axle)?;
-                spin.validate()
-            }
-            Motion::FreeAxle {
-                velocity,
-                axle,
-                inertia,
-                bearing_torque,
-                bearing_coeff,
-                spin,
-            } => {
-                if !velocity.is_finite() {
-                    return Err(DemError::invalid("motion.velocity", velocity, "finite"));
-                }
-                unit("motion.axle", *axle)?;
-                if !(inertia.is_finite() && *inertia > 0.0) {
-                    return Err(DemError::invalid("motion.inertia", inertia, "finite > 0"));
-                }
-                fin("motion.bearing_torque", *bearing_torque, 0.0)?;
-                fin("motion.bearing_coeff", *bearing_coeff, 0.0)?;
-                fin("motion.spin", *spin, f64::MIN)
-            }
-            Motion::ServoPlate {
-                normal,
-                target_pressure,
-                area,
-                gain,
-                max_speed,
-                speed,
-            } => {
-                unit("motion.normal", *normal)?;
-                fin("motion.target_pressure", *target_pressure, 0.0)?;
-                if !(area.is_finite() && *area > 0.0) {
-                    return Err(DemError::invalid("motion.area", area, "finite > 0"));
-                }
-                fin("motion.gain", *gain, 0.0)?;
-                fin("motion.max_speed", *max_speed, 0.0)?;
-                fin("motion.speed", *speed, f64::MIN)
-            }
-        }
+        self.motion.validate()
     }
 
-    /// Translational velocity [m/s] at time `t`.
+    /// Translational velocity [m/s].
     pub fn velocity(&self) -> DVec3 {
-        match &self.motion {
-            Motion::Fixed => DVec3::ZERO,
-            Motion::Prescribed { velocity, .. } | Motion::FreeAxle { velocity, .. } => *velocity,
-            Motion::ServoPlate { normal, speed, .. } => *speed * *normal,
-        }
+        self.motion.velocity()
     }
 
     /// Spin about the axle [rad/s] at time `t` (0 for bodies without an axle).
     pub fn spin(&self, t: f64) -> f64 {
-        match &self.motion {
-            Motion::Prescribed { spin, .. } => spin.at(t),
-            Motion::FreeAxle { spin, .. } => *spin,
-            _ => 0.0,
-        }
+        self.motion.spin(t)
     }
 
     /// Axle direction in the world frame, if the body has one.
     pub fn axle_world(&self) -> Option<DVec3> {
-        match &self.motion {
-            Motion::Prescribed { axle, .. } | Motion::FreeAxle { axle, .. } => {
-                Some(self.orientation * *axle)
-            }
-            _ => None,
-        }
+        self.motion.axle().map(|a| self.orientation * a)
     }
 
     /// Angular velocity [rad/s, world frame] at time `t`.
@@ -305,59 +395,15 @@ impl Body {
         Aabb { min: lo, max: hi }
     }
 
-    /// A 64-bit fingerprint of the shape (FNV-1a of its `Debug` text): checkpoints record it so
-    /// that a checkpoint is only loaded into a world with the same shapes.
-    pub fn shape_fingerprint(&self) -> u64 {
-        let mut h = Fnv64::new();
-        h.write(format!("{:?}", self.shape).as_bytes());
-        h.finish()
-    }
-
     /// Advance the motion by `dt` from time `t`, after `force` and `torque` of this step are known.
-    /// Symplectic Euler: the new velocities move the pose.
     pub(crate) fn advance(&mut self, t: f64, dt: f64) {
-        let (omega_now, axle_w) = (self.spin(t), self.axle_world());
-        match &mut self.motion {
-            Motion::Fixed => {}
-            Motion::Prescribed { velocity, .. } => {
-                self.position += *velocity * dt;
-                if let Some(a) = axle_w {
-                    rotate(&mut self.orientation, a, omega_now * dt);
-                }
-            }
-            Motion::FreeAxle {
-                velocity,
-                inertia,
-                bearing_torque,
-                bearing_coeff,
-                spin,
-                ..
-            } => {
-                let a = axle_w.expect("free axle has an axle");
-                let m_axle = self.torque.dot(a);
-                let m_bear = *bearing_torque + *bearing_coeff * self.force.length();
-                let w = *spin + dt * m_axle / *inertia;
-                let d = dt * m_bear / *inertia;
-                *spin = if w.abs() <= d {
-                    0.0
-                } else {
-                    w - d * w.signum()
-                };
-                self.position += *velocity * dt;
-                rotate(&mut self.orientation, a, *spin * dt);
-            }
-            Motion::ServoPlate {
-                normal,
-                target_pressure,
-                area,
-                gain,
-                max_speed,
-                speed,
-            } => {
-                let p = -self.force.dot(*normal) / *area;
-                *speed = (*gain * (*target_pressure - p)).clamp(-*max_speed, *max_speed);
-                self.position += *speed * *normal * dt;
-            }
+        let axle = self.axle_world();
+        let (shift, angle) = self.motion.advance(self.force, self.torque, axle, t, dt);
+        if !self.motion.is_fixed() {
+            self.position += shift;
+        }
+        if let Some(a) = axle {
+            rotate(&mut self.orientation, a, angle);
         }
     }
 }

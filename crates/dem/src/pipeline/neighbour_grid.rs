@@ -16,14 +16,9 @@
 //!   the state only, never on the number of threads.
 use crate::contact::History;
 use crate::par::{for_each, SyncPtr};
+use crate::state::contacts::{VerletList, PAIR_ACTIVE, PAIR_INDEX};
 use glam::DVec3;
 use rayon::ThreadPool;
-
-/// Bits of a Verlet-list entry that hold the partner index.
-pub(crate) const PAIR_INDEX: u32 = 0x7fff_ffff;
-/// Flag bit of a Verlet-list entry: the pair carries a (possibly) non-zero history. It lets the
-/// force loop skip reading the history of open pairs.
-pub(crate) const PAIR_ACTIVE: u32 = 0x8000_0000;
 
 /// Smallest block of the coloured force loop (particles).
 pub(crate) const MIN_BLOCK: usize = 256;
@@ -179,36 +174,6 @@ impl CellGrid {
                     }
                 }
             }
-        }
-    }
-}
-
-/// The half Verlet list with its contact history and the block layout of the force loop.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct VerletList {
-    /// CSR row starts, length n + 1.
-    pub offsets: Vec<u32>,
-    /// Partner j of each candidate pair (j > row) in the low 31 bits; the top bit is
-    /// [`PAIR_ACTIVE`].
-    pub j: Vec<u32>,
-    /// History of each candidate pair (zero when open).
-    pub hist: Vec<History>,
-    /// Block size B of the coloured force loop.
-    pub block: usize,
-    /// Bound on the largest particle displacement since the build [m].
-    pub disp: f64,
-    /// Bound on the largest body-surface displacement since the build [m].
-    pub body_disp: f64,
-    /// Skin of the build [m].
-    pub skin: f64,
-}
-
-impl VerletList {
-    pub fn n_blocks(&self, n: usize) -> usize {
-        if n == 0 {
-            0
-        } else {
-            n.div_ceil(self.block)
         }
     }
 }

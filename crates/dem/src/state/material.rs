@@ -42,6 +42,12 @@ impl Material {
         }
         Ok(())
     }
+
+    /// (4/3) pi rho [kg/m^3], so that a sphere's mass is this times r^3.
+    #[inline(always)]
+    pub fn mass_factor(&self) -> f64 {
+        4.0 / 3.0 * std::f64::consts::PI * self.density
+    }
 }
 
 /// Contact parameters of one pair of materials.
@@ -147,6 +153,32 @@ impl PairTable {
     pub fn with(mut self, a: u16, b: u16, p: PairParams) -> DemResult<Self> {
         self.set(a, b, p)?;
         Ok(self)
+    }
+    /// Check the table read from a file: its size, symmetry and every entry's ranges.
+    pub fn validate(&self) -> DemResult<()> {
+        if self.entries.len() != self.n * self.n {
+            return Err(DemError::invalid(
+                "pair_table entries",
+                self.entries.len(),
+                format!("{} (n_materials^2)", self.n * self.n),
+            ));
+        }
+        for a in 0..self.n {
+            for b in 0..self.n {
+                let e = &self.entries[a * self.n + b];
+                if *e != self.entries[b * self.n + a] {
+                    return Err(DemError::invalid(
+                        "pair_table",
+                        format!("({a}, {b})"),
+                        "symmetric entries",
+                    ));
+                }
+                if let Some(p) = e {
+                    p.validate(&format!("pair({a},{b})"))?;
+                }
+            }
+        }
+        Ok(())
     }
     /// Parameters of pair (a, b), if set.
     pub fn get(&self, a: u16, b: u16) -> Option<&PairParams> {
