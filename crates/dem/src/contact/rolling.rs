@@ -6,6 +6,11 @@
 //! mu_r F_n^s r_con per particle and applies them in the integrator through [`apply_clamped`]:
 //! the torque may bring the spin component along omega_hat to zero within a step, never past it
 //! (spec item 5: otherwise heaps jitter).
+//!
+//! The couple of a sphere-body contact acts on the body in the opposite sense, as far as the
+//! clamp applied it ([`applied_fraction`]): +mu_r F_n^s r_con omega_hat. (Between two spheres
+//! each gets the couple along its own -omega_hat, as type A is defined; the pair's couples do not
+//! cancel.)
 use glam::DVec3;
 
 /// Magnitude of one contact's rolling torque, mu_r F_n^s r_con [N m].
@@ -27,6 +32,23 @@ pub fn apply_clamped(omega: DVec3, omega_hat: DVec3, m_roll: f64, dt: f64, inert
     omega - delta * omega_hat
 }
 
+/// The fraction of `m_roll` that [`apply_clamped`] applies with the same arguments: 1 while the
+/// torque does not reach the clamp, along / (m_roll dt / I) when it stops the spin, 0 when it
+/// does nothing. The reaction on a body is this fraction of the contact's couple.
+#[inline(always)]
+pub fn applied_fraction(omega: DVec3, omega_hat: DVec3, m_roll: f64, dt: f64, inertia: f64) -> f64 {
+    let along = omega.dot(omega_hat);
+    if along <= 0.0 || m_roll <= 0.0 {
+        return 0.0;
+    }
+    let full = m_roll * dt / inertia;
+    if full <= along {
+        1.0
+    } else {
+        along / full
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -40,5 +62,13 @@ mod tests {
         assert_eq!(out.dot(h), 0.0);
         let out = apply_clamped(w, h, 1.0, 1e-3, 1.0);
         assert!((out.y - (2.0 - 1e-3)).abs() < 1e-15);
+        // the applied fraction: all of a small torque, along / (m dt / I) of a large one
+        assert_eq!(applied_fraction(w, h, 1.0, 1e-3, 1.0), 1.0);
+        let s = applied_fraction(w, h, 1e9, 1e-3, 1.0);
+        assert!(
+            (s * 1e9 * 1e-3 - 2.0).abs() < 1e-15,
+            "exactly the spin removed"
+        );
+        assert_eq!(applied_fraction(-w, h, 1.0, 1e-3, 1.0), 0.0);
     }
 }

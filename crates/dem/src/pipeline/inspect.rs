@@ -1,7 +1,7 @@
 //! Contacts evaluated at the current state without advancing their history (for
 //! [`crate::World::contacts`] and the elastic energy): the same contact law and geometry as the step.
+use super::body_contacts::sphere_body;
 use super::pairs::pair_lane;
-use super::particles::sphere_body;
 use super::{BodyKin, Pipeline};
 use crate::contact::{evaluate, History, PairCoeffs};
 use crate::state::contacts::PAIR_INDEX;

@@ -8,10 +8,12 @@
 //!    candidate pairs and carry their history, find the sphere-body candidates);
 //! 2. pair forces ([`pairs`]): each candidate pair once, its history beside it, scattering to both
 //!    particles in a coloured block order (even blocks in parallel, then odd blocks);
-//! 3. per particle, in fixed chunks ([`particles`]): sphere-body contacts, then integration and
-//!    checks;
+//! 3. per particle, in fixed chunks ([`particles`]): sphere-body contacts ([`body_contacts`]),
+//!    then integration and checks ([`integrate`]);
 //! 4. body forces reduced over the chunks in chunk order, body motions advanced.
+pub(crate) mod body_contacts;
 pub(crate) mod inspect;
+pub(crate) mod integrate;
 pub(crate) mod neighbour_grid;
 pub(crate) mod pairs;
 pub(crate) mod particles;
@@ -91,6 +93,8 @@ pub(crate) struct Scratch {
     /// per chunk and body: force, torque
     pub chunk_body: Vec<DVec3>,
     pub chunk_pts: Vec<Vec<SurfacePoint>>,
+    /// per chunk: the rolling couples of its sphere-body contacts
+    pub chunk_roll: Vec<Vec<(u32, u32, f64)>>,
     pub kin: Vec<BodyKin>,
     /// the batch kernel of the force loop (chosen for this CPU)
     pub kernel: fn(&mut Batch, f64),
@@ -103,6 +107,7 @@ impl Default for Scratch {
             chunk_err: Vec::new(),
             chunk_body: Vec::new(),
             chunk_pts: Vec::new(),
+            chunk_roll: Vec::new(),
             kin: Vec::new(),
             kernel: batch_kernel(),
         }
@@ -119,6 +124,11 @@ impl Scratch {
                 .iter()
                 .map(|v| v.capacity() * std::mem::size_of::<SurfacePoint>() + 24)
                 .sum::<usize>()
+            + self
+                .chunk_roll
+                .iter()
+                .map(|v| v.capacity() * 16 + 24)
+                .sum::<usize>()
             + self.kin.capacity() * std::mem::size_of::<BodyKin>()
     }
     pub(crate) fn resize(&mut self, nchunks: usize, nbodies: usize) {
@@ -130,6 +140,8 @@ impl Scratch {
         self.chunk_body.shrink_to_fit();
         self.chunk_pts.resize_with(nchunks, Vec::new);
         self.chunk_pts.truncate(nchunks);
+        self.chunk_roll.resize_with(nchunks, Vec::new);
+        self.chunk_roll.truncate(nchunks);
         self.kin.resize(nbodies, BodyKin::default());
     }
 }
@@ -380,6 +392,7 @@ impl Pipeline {
                 out_err: SyncPtr::new(&mut self.scratch.chunk_err),
                 out_body: SyncPtr::new(&mut self.scratch.chunk_body),
                 pts: SyncPtr::new(&mut self.scratch.chunk_pts),
+                rolls: SyncPtr::new(&mut self.scratch.chunk_roll),
             };
             // SAFETY: chunk c touches particles [c CHUNK, (c+1) CHUNK), its own body contacts and
             // its own output slots only.

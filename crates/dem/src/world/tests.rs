@@ -452,6 +452,91 @@ fn rolling_sphere_decelerates_as_type_a_predicts() {
     assert!(wy >= -1e-6, "spin not reversed: {wy}");
 }
 
+/// A sphere spinning about the vertical on a free turntable (a plane on a free axle along its own
+/// normal, bearing-free), resting on the axle at its static overlap: the contact point is on both
+/// axes, so no tangential force acts and the rolling couple mu_r F_n^s r_con (eq. 32) alone moves
+/// angular momentum from the sphere to the turntable. Closed form until the sphere stops:
+/// omega_s = omega_0 - M t / I_s, omega_b = M t / I_b with M = mu_r m g (r - U_n) (1e-9 relative:
+/// rounding over the steps). Total angular momentum I_s omega_s + I_b omega_b stays I_s omega_0
+/// at every step, the clamped last step of the sphere included (1e-12 relative: rounding), and the
+/// turntable keeps I_s omega_0 / I_b after the sphere has stopped.
+#[test]
+fn rolling_couple_reaches_a_free_body() {
+    let (lo, hi) = big();
+    let (mu_r, g, r) = (0.05, 9.81, 0.01);
+    let p = PairParams {
+        e: 0.5,
+        mu: 0.5,
+        mu_r,
+        cohesion: 0.0,
+        n_k: 1.0,
+        n_c: 0.0,
+    };
+    let mut w = world1(p, DVec3::new(0.0, 0.0, -g), lo, hi);
+    let i_b = 2e-7;
+    w.add_body(Body::new(
+        flat(DVec3::ZERO, DVec3::Z),
+        DVec3::ZERO,
+        DQuat::IDENTITY,
+        0,
+        Motion::FreeAxle {
+            velocity: DVec3::ZERO,
+            axle: DVec3::Z,
+            inertia: i_b,
+            bearing_torque: 0.0,
+            bearing_coeff: 0.0,
+            spin: 0.0,
+        },
+    ))
+    .unwrap();
+    let k1 = 5.0 * r * 1e7;
+    let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let u_static = m * g / k1;
+    w.add_particles(&[DVec3::new(0.0, 0.0, r - u_static)], &[r], &[0], None)
+        .unwrap();
+    let w0 = 30.0;
+    w.state.particles.omega[0] = DVec3::new(0.0, 0.0, w0);
+    let dt = w.critical_time_step().unwrap();
+    w.set_time_step(dt).unwrap();
+    let i_s = 0.4 * w.mass(0) * r * r;
+    let l0 = i_s * w0;
+    let torque = mu_r * m * g * (r - u_static);
+    let t_stop = l0 / torque;
+    let mut stopped_at = None;
+    for k in 1..=((1.5 * t_stop / dt) as u64) {
+        w.step(1).unwrap();
+        let (ws, wb) = (w.omegas()[0].z, w.body_spin(0).unwrap());
+        let l = i_s * ws + i_b * wb;
+        assert!((l - l0).abs() < 1e-12 * l0, "step {k}: L = {l} vs {l0}");
+        // the clamp leaves at most a few ulp of spin (omega_hat is a rounded unit vector)
+        if ws.abs() <= 1e-12 * w0 && stopped_at.is_none() {
+            stopped_at = Some(w.time());
+        }
+        if k == (0.5 * t_stop / dt) as u64 {
+            let t = w.time();
+            assert!(
+                (ws / (w0 - torque * t / i_s) - 1.0).abs() < 1e-9,
+                "sphere {ws}"
+            );
+            assert!(
+                (wb / (torque * t / i_b) - 1.0).abs() < 1e-9,
+                "turntable {wb}"
+            );
+        }
+    }
+    let t = stopped_at.expect("the sphere stops");
+    assert!(
+        t >= t_stop && t - t_stop < dt,
+        "stops at {t} vs {t_stop}, dt {dt}"
+    );
+    assert!((w.body_spin(0).unwrap() * i_b / l0 - 1.0).abs() < 1e-12);
+    let ws = w.omegas()[0].z;
+    assert!(
+        (0.0..=1e-12 * w0).contains(&ws),
+        "stopped, not reversed: {ws}"
+    );
+}
+
 // ---------------------------------------------------------------- cohesion
 
 /// Run the pull-off experiment: a sphere settles on a floor under gravity (damped, n_c = 1), then
