@@ -44,6 +44,14 @@ impl Shape for AnyShape {
     fn local_aabb(&self) -> Aabb {
         self.inner().local_aabb()
     }
+
+    #[inline]
+    fn cut_area(&self, centre: DVec3, radius: f64, sp: &SurfacePoint) -> Option<f64> {
+        match self {
+            AnyShape::Disc(d) => d.cut_area(centre, radius, sp),
+            _ => None,
+        }
+    }
 }
 
 macro_rules! from_shape {

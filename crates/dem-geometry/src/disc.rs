@@ -21,6 +21,10 @@
 //! The disc is convex, so a sphere touches it at one point only: every contact has feature 0, and
 //! contact history survives the closest point moving from the working face over the edge onto the
 //! bevel and the back face.
+//!
+//! Near the rim a sphere cuts more steel than its closest point shows, or less than the tangent
+//! plane's circle: [`Shape::cut_area`] gives the area of the faces inside the sphere (see
+//! `Profile::cut_area`), which the engine's adhesion uses.
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -200,6 +204,12 @@ impl Shape for Disc {
         let (r, h) = (self.radius(), 0.5 * self.thickness);
         Aabb::new(DVec3::new(-r, -r, -h), DVec3::new(r, r, h))
     }
+
+    /// The cut area at the rim and the bevel's edges (see [`Profile::cut_area`] for the model:
+    /// each face straight along the circumference, exact to O(a / R)).
+    fn cut_area(&self, centre: DVec3, radius: f64, sp: &SurfacePoint) -> Option<f64> {
+        self.profile.cut_area(centre, radius, sp.normal)
+    }
 }
 
 #[cfg(test)]
@@ -218,6 +228,148 @@ mod tests {
     /// A centre at radius `rho`, height `z` and azimuth `phi`.
     fn at(rho: f64, z: f64, phi: f64) -> DVec3 {
         DVec3::new(rho * phi.cos(), rho * phi.sin(), z)
+    }
+
+    /// The projected area of the true (revolved, not straightened) surface inside the sphere, by a
+    /// midpoint rule in (rho, phi) over every face of the profile of `d`.
+    fn wetted_area_by_quadrature(d: &Disc, c: DVec3, r: f64, n: DVec3) -> f64 {
+        let (rr, h, rb) = (d.radius(), 0.5 * d.thickness(), d.back_face_radius());
+        let e = d.edge_thickness();
+        let phi_c = c.y.atan2(c.x);
+        let rho_c = c.x.hypot(c.y);
+        // faces as (rho range, z(rho), outward normal in (rho, z), dA / (rho drho dphi))
+        let slope = (h - e - (-h)) / (rr - rb);
+        let bevel_n = DVec2::new(slope, -1.0).normalize();
+        type Face = (f64, f64, Box<dyn Fn(f64) -> f64>, DVec2, f64);
+        let faces: Vec<Face> = vec![
+            (0.0, rr, Box::new(move |_| h), DVec2::Y, 1.0),
+            (0.0, rb, Box::new(move |_| -h), -DVec2::Y, 1.0),
+            (
+                rb,
+                rr,
+                Box::new(move |rho| -h + (rho - rb) * slope),
+                bevel_n,
+                (1.0 + slope * slope).sqrt(),
+            ),
+        ];
+        let m = 1200;
+        let dphi = 2.0 * r / rho_c.max(r) * 1.2;
+        let mut area = 0.0;
+        for (lo, hi, z, nf, stretch) in &faces {
+            let (lo, hi) = (lo.max(rho_c - 1.2 * r), hi.min(rho_c + 1.2 * r));
+            if hi <= lo {
+                continue;
+            }
+            let (drho, dp) = ((hi - lo) / m as f64, 2.0 * dphi / m as f64);
+            for i in 0..m {
+                let rho = lo + (i as f64 + 0.5) * drho;
+                for k in 0..m {
+                    let phi = phi_c - dphi + (k as f64 + 0.5) * dp;
+                    let x = DVec3::new(rho * phi.cos(), rho * phi.sin(), z(rho));
+                    if (x - c).length_squared() < r * r {
+                        let nf3 = DVec3::new(nf.x * phi.cos(), nf.x * phi.sin(), nf.y);
+                        area += nf3.dot(n) * rho * drho * dp * stretch;
+                    }
+                }
+            }
+        }
+        area
+    }
+
+    /// Away from the rim a face's circle lies on the face: no correction (the tangent plane's
+    /// pi (r^2 - d^2) is exact). On a square rim, where the circle just reaches the corner, the cut
+    /// area starts from that same value (continuity, 1e-6 relative: the circle crosses the edge by
+    /// 1e-9 m). (On the paper's 16 deg edge the sphere pierces the thin wedge and cuts the bevel
+    /// before its circle on the working face reaches the edge: see the quadrature test.)
+    #[test]
+    fn cut_area_on_a_face_is_the_tangent_circle() {
+        let (r, z) = (0.005, 0.003 + 0.004);
+        let d = paper_disc();
+        for c in [
+            at(0.1, z, 0.3),
+            at(0.0, z, 0.0),
+            at(0.15, -0.003 - 0.004, 1.0),
+        ] {
+            let sp = query(&d, c, r)[0];
+            assert_eq!(d.cut_area(c, r, &sp), None, "at {c}");
+        }
+        let square = Disc::with_edge(D, T, std::f64::consts::FRAC_PI_2, T).unwrap();
+        let a = (r * r - 0.004f64 * 0.004).sqrt();
+        let inside = at(0.23 - a - 1e-9, z, 0.3);
+        let sp = query(&square, inside, r)[0];
+        assert_eq!(square.cut_area(inside, r, &sp), None);
+        let over = at(0.23 - a + 1e-9, z, 0.3);
+        let sp = query(&square, over, r)[0];
+        let got = square
+            .cut_area(over, r, &sp)
+            .expect("the circle runs over the rim");
+        let full = std::f64::consts::PI * a * a;
+        assert!((got / full - 1.0).abs() < 1e-6, "{got} vs {full}");
+    }
+
+    /// A square rim (edge land e = t, no bevel): a sphere on the bisector of the rim's corner at
+    /// distance d cuts the working face and the rim each in the segment of a circle of radius
+    /// a = sqrt(r^2 - s^2), s = d / sqrt(2), whose chord lies s beyond the circle's centre; each
+    /// counts cos 45 deg along the normal: A = sqrt(2) (a^2 acos(s / a) - s sqrt(a^2 - s^2))
+    /// (1e-12 relative: rounding; the implementation integrates by the arcsine form).
+    #[test]
+    fn cut_area_at_a_square_corner_closed_form() {
+        let d = Disc::with_edge(D, T, std::f64::consts::FRAC_PI_2, T).unwrap();
+        let r = 0.005;
+        for dist in [0.001, 0.003, 0.0045] {
+            let s = dist / 2f64.sqrt();
+            let c = at(0.23 + s, 0.003 + s, 0.4);
+            let sp = query(&d, c, r)[0];
+            assert!((sp.distance - dist).abs() < 1e-15);
+            let a2 = r * r - s * s;
+            let a = a2.sqrt();
+            let exact = 2f64.sqrt() * (a2 * (s / a).acos() - s * (a2 - s * s).sqrt());
+            let got = d.cut_area(c, r, &sp).unwrap();
+            assert!(
+                (got / exact - 1.0).abs() < 1e-12,
+                "d = {dist}: {got} vs {exact}"
+            );
+            let tangent = std::f64::consts::PI * (r * r - dist * dist);
+            assert!(
+                got < 0.6 * tangent,
+                "the corner cuts less than the tangent plane"
+            );
+        }
+    }
+
+    /// The paper's sharp edge (16 deg wedge): the model's cut area against a quadrature of the
+    /// true revolved working face, bevel and back face inside the sphere. The model straightens
+    /// the faces along the circumference, an error of order a / R (a <= r = 4 mm, R = 230 mm:
+    /// 1.7 %); measured 0.4 to 0.6 %, tolerance 1 % (the quadrature itself moves by less than
+    /// 0.1 % from 1200^2 to 2400^2 points). At the edge the tangent plane's circle overstates the
+    /// area about tenfold (measured 9.7 to 14x here).
+    #[test]
+    fn cut_area_at_the_sharp_edge_against_quadrature() {
+        let d = paper_disc();
+        let r = 0.004;
+        let (rr, h) = (0.23, 0.003);
+        for (dr, dz) in [
+            (0.0005, 0.002),
+            (0.002, 0.0005),
+            (0.001, 0.001),
+            (-0.001, 0.0025),
+        ] {
+            let c = at(rr + dr, h + dz, 0.9);
+            let sp = query(&d, c, r)[0];
+            let got = d.cut_area(c, r, &sp).expect("the sphere reaches the edge");
+            let want = wetted_area_by_quadrature(&d, c, r, sp.normal);
+            assert!(
+                (got / want - 1.0).abs() < 0.01,
+                "at ({dr}, {dz}): model {got}, surface {want}"
+            );
+            if (sp.point - at(rr, h, 0.9)).length() < 1e-12 {
+                let tangent = std::f64::consts::PI * (r * r - sp.distance * sp.distance);
+                assert!(
+                    got < 0.2 * tangent,
+                    "on the edge: {got} vs tangent plane {tangent}"
+                );
+            }
+        }
     }
 
     #[test]

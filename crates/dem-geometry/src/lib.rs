@@ -140,6 +140,15 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     fn query(&self, centre: DVec3, reach: f64, out: &mut Vec<SurfacePoint>);
     /// Bounding box in the local frame (infinite shapes return infinite bounds).
     fn local_aabb(&self) -> Aabb;
+    /// The area of the shape's surface inside a sphere of `radius` centred at `centre` (local
+    /// frame), each part projected on the plane normal to the contact's normal `sp.normal`, where it
+    /// differs from the tangent plane's circle pi (radius^2 - sp.distance^2): at an edge, where the
+    /// sphere cuts more than one face or a face's circle runs over the face's end. This is the
+    /// wetted area whose adhesion pulls along the normal. `None` (the default) where the tangent
+    /// plane's circle is exact, or where the shape does not model its edges.
+    fn cut_area(&self, _centre: DVec3, _radius: f64, _sp: &SurfacePoint) -> Option<f64> {
+        None
+    }
 }
 
 #[cfg(test)]

@@ -123,6 +123,62 @@ impl Profile {
         }
     }
 
+    /// The area of the active surface inside a sphere of `radius` at `centre` (local frame),
+    /// each face's part projected on the plane normal to `normal` (the contact normal), or `None`
+    /// when a single face is cut and its whole circle lies on it (then the area is the tangent
+    /// plane's pi a^2 exactly).
+    ///
+    /// Model: in the centre's meridian plane each active edge is a face, taken as straight along
+    /// the circumference (its tangent plane or cone flattened), so that a face at signed distance
+    /// h from the centre is cut in a circle of radius a = sqrt(r^2 - h^2) and the face keeps the
+    /// band of that circle between its two ends, at u_0 and u_1 from the circle's centre along the
+    /// edge (an end on the axle is no end: the face goes on across it). The band's area is
+    /// S(u_1) - S(u_0) with S(u) = a^2 (asin(u/a) + pi/2) + u sqrt(a^2 - u^2). The area that
+    /// adhesion pulls along the normal n is the sum of each face's part times n_face . n: a face
+    /// under the sphere counts fully, a face that the sphere only wraps around counts little. The
+    /// straightening errs by O(a / rho) (the circle's radius against the radius of the rim).
+    pub(crate) fn cut_area(&self, centre: DVec3, radius: f64, normal: DVec3) -> Option<f64> {
+        let rho = centre.x.hypot(centre.y);
+        let (ex, ey) = if rho > 0.0 {
+            (centre.x / rho, centre.y / rho)
+        } else {
+            (1.0, 0.0)
+        };
+        let p = DVec2::new(rho, centre.z);
+        let n = DVec2::new(ex * normal.x + ey * normal.y, normal.z);
+        let r2 = radius * radius;
+        let nv = self.vertices.len();
+        let band = |a: f64, u: f64| {
+            let u = u.clamp(-a, a);
+            a * a * ((u / a).asin() + std::f64::consts::FRAC_PI_2) + u * (a * a - u * u).sqrt()
+        };
+        let (mut cut, mut whole, mut area) = (0usize, false, 0.0f64);
+        for i in (0..nv).filter(|&i| self.active[i]) {
+            let (va, vb) = (self.vertices[i], self.vertices[(i + 1) % nv]);
+            let h = (p - va).dot(self.normals[i]);
+            if h * h >= r2 {
+                continue;
+            }
+            let a = (r2 - h * h).sqrt();
+            let len = (vb - va).length();
+            let t = (vb - va) / len;
+            let up = (p - va).dot(t);
+            let u0 = if va.x == 0.0 { f64::NEG_INFINITY } else { -up };
+            let u1 = if vb.x == 0.0 { f64::INFINITY } else { len - up };
+            if u1 <= -a || u0 >= a {
+                continue;
+            }
+            cut += 1;
+            whole = u0 <= -a && u1 >= a;
+            area += (band(a, u1) - band(a, u0)) * self.normals[i].dot(n);
+        }
+        if cut == 1 && whole {
+            None
+        } else {
+            Some(area.max(0.0))
+        }
+    }
+
     /// Largest radius and the z range: (rho_max, z_min, z_max).
     pub(crate) fn extent(&self) -> (f64, f64, f64) {
         self.vertices

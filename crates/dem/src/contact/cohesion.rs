@@ -5,7 +5,13 @@
 //! - sphere-sphere, centre distance d: the circle's plane lies at d_a = (d^2 + r_a^2 - r_b^2) / (2 d)
 //!   from centre a, and a^2 = r_a^2 - d_a^2;
 //! - sphere-plane (and a sphere against any rigid surface, taken locally as its tangent plane),
-//!   centre at distance d from the surface: a^2 = r^2 - d^2 = 2 r U_n - U_n^2.
+//!   centre at distance d from the surface: a^2 = r^2 - d^2 = 2 r U_n - U_n^2;
+//! - sphere against a shape's edge (the disc's rim and bevel edges): the tangent plane's circle
+//!   would overstate the wetted steel, about tenfold at the paper's 16 deg sharp edge. There the
+//!   shape gives the area of its faces inside the sphere, each projected on the plane normal to
+//!   the contact normal (the part of the adhesion that pulls along it), and a^2 = A / pi
+//!   ([`dem_geometry::Shape::cut_area`]; for a face whose whole circle lies on it, this is the
+//!   tangent plane's value again).
 //!
 //! For small overlaps A_c ~ 2 pi r_eq U_n. Codes differ here by a factor of two: some use
 //! pi r_eq U_n or the overlap-weighted formula; this one is the geometric intersection area, as the
@@ -30,6 +36,13 @@ pub fn sphere_sphere_a2(ra: f64, da: f64) -> f64 {
 #[inline(always)]
 pub fn sphere_plane_a2(r: f64, d: f64) -> f64 {
     (r * r - d * d).max(0.0)
+}
+
+/// The squared radius a^2 = A / pi of the circle of area A: how a shape's cut area at an edge
+/// ([`dem_geometry::Shape::cut_area`]) enters F_c = pi xi a^2.
+#[inline(always)]
+pub fn circle_a2(area: f64) -> f64 {
+    area * std::f64::consts::FRAC_1_PI
 }
 
 /// pi xi, the per-pair factor of F_c = pi xi a^2 [N/m^2].

@@ -3,11 +3,13 @@
 //! and the opposite force and torque on the body (about its reference point).
 use super::particles::ChunkCtx;
 use super::BodyKin;
+use crate::body::BodyShape;
 use crate::contact::{cohesion, evaluate, rolling, Geometry, History};
 use dem_geometry::{Shape, SurfacePoint};
 use glam::DVec3;
 
-/// Geometry of a sphere-body contact from a surface point in the world frame.
+/// Geometry of a sphere-body contact from a surface point of `shape` near the sphere's centre
+/// `local` (the shape's frame), in the world frame.
 #[inline(always)]
 pub(crate) fn sphere_body(
     r: f64,
@@ -16,6 +18,8 @@ pub(crate) fn sphere_body(
     m: f64,
     kin: &BodyKin,
     sp: &SurfacePoint,
+    shape: &BodyShape,
+    local: DVec3,
 ) -> Option<(Geometry, DVec3, f64)> {
     let un = r - sp.distance;
     if un <= 0.0 {
@@ -25,7 +29,11 @@ pub(crate) fn sphere_body(
     let xc = kin.pos + kin.rot * sp.point;
     let vb = kin.vel + kin.omega.cross(xc - kin.pos);
     let vp = v - sp.distance * w.cross(n);
-    let a2 = cohesion::sphere_plane_a2(r, sp.distance);
+    // the tangent plane's circle, or the area that the shape's edge actually cuts
+    let a2 = match shape.cut_area(local, r, sp) {
+        Some(area) => cohesion::circle_a2(area),
+        None => cohesion::sphere_plane_a2(r, sp.distance),
+    };
     Some((
         Geometry {
             n,
@@ -68,14 +76,14 @@ impl ChunkCtx<'_> {
             let mat = self.mat[a] as usize;
             let m = self.mass_factor[mat] * r * r * r;
             let coef = &self.coeffs[mat * self.nm + kin.mat as usize];
+            let shape = &self.bodies[b].shape;
+            let local = kin.rot_inv * (x - kin.pos);
             pts.clear();
-            self.bodies[b]
-                .shape
-                .query(kin.rot_inv * (x - kin.pos), r, pts);
+            shape.query(local, r, pts);
             let (mut fa, mut ta, mut qa) = (DVec3::ZERO, DVec3::ZERO, 0.0);
             let (mut fb, mut tb) = (DVec3::ZERO, DVec3::ZERO);
             for sp in pts.iter() {
-                if let Some((g, xc, dist)) = sphere_body(r, v, w, m, kin, sp) {
+                if let Some((g, xc, dist)) = sphere_body(r, v, w, m, kin, sp, shape, local) {
                     let mut tmp = History::ZERO;
                     let mut slot: Option<usize> = None;
                     for q in k..g_end {

@@ -79,10 +79,13 @@ impl Pipeline {
             let body = &s.bodies[b];
             let kin = BodyKin::of(body, s.time);
             let (x, r) = (p.pos[a], p.radius[a]);
+            let local = kin.rot_inv * (x - kin.pos);
             pts.clear();
-            body.shape.query(kin.rot_inv * (x - kin.pos), r, &mut pts);
+            body.shape.query(local, r, &mut pts);
             for sp in &pts {
-                if let Some((g, xc, _)) = sphere_body(r, p.vel[a], p.omega[a], s.mass(a), &kin, sp)
+                let m = s.mass(a);
+                if let Some((g, xc, _)) =
+                    sphere_body(r, p.vel[a], p.omega[a], m, &kin, sp, &body.shape, local)
                 {
                     let c = &self.coeffs[p.mat[a] as usize * nm + kin.mat as usize];
                     let mut h = bc[k..g_end]

@@ -607,6 +607,49 @@ fn cohesive_contact_holds_until_pull_off() {
     assert!(!pull_off(1.02), "separates above the pull-off force");
 }
 
+/// Adhesion at the disc's sharp edge uses the area that the edge cuts: a sphere at rest touching the paper blade's edge (frictionless, so the force is
+/// normal) feels F = (K1 U_n - xi A) n in its first step, A the disc's cut area (loading branch,
+/// no velocity: no damping), not the tangent plane's pi (r^2 - d^2), which is about ten times
+/// larger here (1e-12 relative: rounding).
+#[test]
+fn adhesion_at_the_disc_edge_uses_the_cut_area() {
+    use dem_geometry::{Disc, Shape};
+    let (lo, hi) = big();
+    let xi = 3.7e4;
+    let p = PairParams {
+        cohesion: xi,
+        ..frictionless(0.5)
+    };
+    let mut w = world1(p, DVec3::ZERO, lo, hi);
+    let disc = Disc::new(0.46, 0.006, 16f64.to_radians()).unwrap();
+    let q = DQuat::from_rotation_x(0.4);
+    let at = DVec3::new(0.1, 0.2, 0.3);
+    w.add_body(Body::new(disc.clone().into(), at, q, 0, Motion::Fixed))
+        .unwrap();
+    let r = 0.005;
+    let local = DVec3::new(0.23 + 0.0008, 0.0, 0.003 + 0.004);
+    w.add_particles(&[at + q * local], &[r], &[0], None)
+        .unwrap();
+    let mut pts = Vec::new();
+    disc.query(local, r, &mut pts);
+    let sp = pts[0];
+    let area = disc.cut_area(local, r, &sp).expect("an edge contact");
+    let tangent = std::f64::consts::PI * (r * r - sp.distance * sp.distance);
+    assert!(area < 0.2 * tangent);
+    let un = r - sp.distance;
+    let k1 = 5.0 * r * 1e7;
+    let want = (k1 * un - xi * area) * (q * sp.normal);
+    w.set_time_step(1e-7).unwrap();
+    w.step(1).unwrap();
+    let got = w.contact_forces()[0];
+    assert!(
+        (got - want).length() < 1e-12 * want.length(),
+        "{got} vs {want}"
+    );
+    // the tangent plane's adhesion would differ by 1e9 times the tolerance
+    assert!(xi * (tangent - area) > 1e-3 * want.length());
+}
+
 // ---------------------------------------------------------------- energy
 
 /// Total energy of an elastic, frictionless system for the energy test: elastic energy plus the
