@@ -461,6 +461,27 @@ impl World {
         d.set_item("fn_s", PyArray1::from_vec(py, fns))?;
         Ok(d)
     }
+    /// Freeze (True) or wake (False) every particle, in the engine's current order (as
+    /// positions()). A frozen particle is not integrated (freezing stops it) but still pushes on
+    /// active particles and moving bodies; contacts between frozen particles, and of a frozen
+    /// particle with a fixed body, sleep with their history until one side wakes. Takes effect at
+    /// the next step; kept in checkpoints. Returns the number frozen.
+    fn set_frozen(&mut self, mask: PyReadonlyArray1<'_, bool>) -> PyResult<usize> {
+        self.inner.set_frozen(mask.as_slice()?).map_err(to_py)
+    }
+    /// Frozen flags (bool, current order).
+    fn frozen<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, self.inner.frozen())
+    }
+    #[getter]
+    fn n_frozen(&self) -> usize {
+        self.inner.n_frozen()
+    }
+    /// Every particle inside the box [box_min, box_max] active; outside it, those slower than
+    /// speed_below (m/s) frozen, the faster ones left as they are. Returns the number frozen.
+    fn freeze_outside(&mut self, box_min: [f64; 3], box_max: [f64; 3], speed_below: f64) -> PyResult<usize> {
+        self.inner.freeze_outside(v3(box_min), v3(box_max), speed_below).map_err(to_py)
+    }
     fn kinetic_energy(&self) -> f64 {
         self.inner.kinetic_energy()
     }

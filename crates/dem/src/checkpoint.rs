@@ -115,7 +115,7 @@ fn check(s: &State) -> DemResult<()> {
             return Err(bad(format!("body {k}: material out of range")));
         }
     }
-    s.contacts.validate(n, s.bodies.len())
+    s.contacts.validate(n, s.next_id, s.bodies.len())
 }
 
 impl World {

@@ -11,6 +11,7 @@ use glam::DVec3;
 /// Geometry of a sphere-body contact from a surface point of `shape` near the sphere's centre
 /// `local` (the shape's frame), in the world frame.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn sphere_body(
     r: f64,
     v: DVec3,

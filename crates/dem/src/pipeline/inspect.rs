@@ -1,5 +1,7 @@
 //! Contacts evaluated at the current state without advancing their history (for
-//! [`crate::World::contacts`] and the elastic energy): the same contact law and geometry as the step.
+//! [`crate::World::contacts`] and the elastic energy): the same contact law and geometry as the
+//! step, dormant contacts (between frozen particles, or a frozen particle and a fixed body)
+//! included.
 use super::body_contacts::sphere_body;
 use super::pairs::pair_lane;
 use super::{BodyKin, Pipeline};
@@ -112,6 +114,86 @@ impl Pipeline {
                 }
             }
             k = g_end;
+        }
+        // dormant contacts (frozen-frozen, frozen-fixed body) with their waiting history
+        let c = &s.contacts;
+        if c.dormant_pairs.is_empty() && c.dormant_bodies.is_empty() {
+            return;
+        }
+        let mut index_of = vec![u32::MAX; s.next_id as usize];
+        for (k, &id) in p.id.iter().enumerate() {
+            index_of[id as usize] = k as u32;
+        }
+        for (&(ia, ib), h) in &c.dormant_pairs {
+            let (i, j) = (
+                index_of[ia as usize] as usize,
+                index_of[ib as usize] as usize,
+            );
+            let d = p.pos[i] - p.pos[j];
+            let rs = p.radius[i] + p.radius[j];
+            if d.length_squared() >= rs * rs {
+                continue;
+            }
+            let co = &self.coeffs[p.mat[i] as usize * nm + p.mat[j] as usize];
+            let o = pair_lane(
+                d,
+                p.vel[i] - p.vel[j],
+                p.omega[i],
+                p.omega[j],
+                p.radius[i],
+                p.radius[j],
+                s.mass(i),
+                s.mass(j),
+                co,
+                *h,
+                dt,
+            );
+            let info = ContactInfo {
+                a: ia,
+                b: Partner::Particle(ib),
+                point: p.pos[i] - o.da * o.n,
+                normal: o.n,
+                overlap: o.un,
+                force: o.f,
+                fn_s: o.fn_s,
+                u0: o.h.u0,
+                ut: o.h.ut,
+            };
+            f(co, info, p.radius[i] * p.radius[j] / rs);
+        }
+        for (&(ia, b, feature), h0) in &c.dormant_bodies {
+            let a = index_of[ia as usize] as usize;
+            let body = &s.bodies[b as usize];
+            let kin = BodyKin::of(body, s.time);
+            let (x, r) = (p.pos[a], p.radius[a]);
+            let local = kin.rot_inv * (x - kin.pos);
+            pts.clear();
+            body.shape.query(local, r, &mut pts);
+            for sp in pts.iter().filter(|sp| sp.feature == feature) {
+                let m = s.mass(a);
+                if let Some((g, xc, _)) =
+                    sphere_body(r, p.vel[a], p.omega[a], m, &kin, sp, &body.shape, local)
+                {
+                    let co = &self.coeffs[p.mat[a] as usize * nm + kin.mat as usize];
+                    let mut h = *h0;
+                    let out = evaluate(co, &g, &mut h, dt);
+                    let info = ContactInfo {
+                        a: ia,
+                        b: Partner::Body {
+                            index: b as usize,
+                            feature,
+                        },
+                        point: xc,
+                        normal: g.n,
+                        overlap: g.un,
+                        force: out.force,
+                        fn_s: out.fn_s,
+                        u0: h.u0,
+                        ut: h.ut,
+                    };
+                    f(co, info, g.r_eq);
+                }
+            }
         }
     }
 }

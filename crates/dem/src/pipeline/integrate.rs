@@ -1,5 +1,6 @@
 //! Integration of one chunk of particles: symplectic Euler (see [`crate::world`]), the clamped
-//! rolling torque (eq. 32), its reaction on the bodies, and the checks of the new state.
+//! rolling torque (eq. 32), its reaction on the bodies, and the checks of the new state. Frozen
+//! particles are not integrated.
 use super::particles::ChunkCtx;
 use super::{ErrKind, CHUNK};
 use crate::contact::rolling;
@@ -18,6 +19,10 @@ impl ChunkCtx<'_> {
         let mut vmax2 = 0.0f64;
         let mut err = None;
         for i in start..end {
+            if *self.frozen.get_unchecked(i) {
+                // at rest where it is; its contact sums of this step stay for the record
+                continue;
+            }
             let r = *self.radius.get_unchecked(i);
             let r2 = r * r;
             // one division: q = 1 / (m r^2), 1/m = q r^2, 1/I = 1 / (0.4 m r^2) = 2.5 q

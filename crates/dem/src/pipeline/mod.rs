@@ -367,6 +367,7 @@ impl Pipeline {
             let cfg = &s.config;
             let ctx = ChunkCtx {
                 mat: &p.mat,
+                frozen: &p.frozen,
                 radius: &p.radius,
                 pos: SyncPtr::new(&mut p.pos),
                 vel: SyncPtr::new(&mut p.vel),

@@ -19,6 +19,7 @@ use crate::par::{for_each, SyncPtr};
 use crate::state::contacts::{VerletList, PAIR_ACTIVE, PAIR_INDEX};
 use glam::DVec3;
 use rayon::ThreadPool;
+use std::collections::BTreeMap;
 
 /// Smallest block of the coloured force loop (particles).
 pub(crate) const MIN_BLOCK: usize = 256;
@@ -128,21 +129,37 @@ impl CellGrid {
         perm
     }
 
-    /// Call `f(j)` for every particle j > i in the 14 cells of the forward half stencil of
-    /// particle i's cell (own cell and the 13 cells of larger linear index), in increasing j.
-    /// Requires the particles sorted by cell ([`sort`](Self::sort)).
+    /// Per cell: whether it holds a particle that is not `frozen` (the particles sorted by cell).
+    pub fn cells_with_active(&self, frozen: &[bool]) -> Vec<bool> {
+        self.cell_start
+            .windows(2)
+            .map(|w| frozen[w[0] as usize..w[1] as usize].iter().any(|&f| !f))
+            .collect()
+    }
+
+    /// Call `f(j)` for every particle j > i in the cells `cell_ok` accepts of the 14 cells of the
+    /// forward half stencil of particle i's cell (own cell and the 13 cells of larger linear
+    /// index), in increasing j. Requires the particles sorted by cell ([`sort`](Self::sort)).
     #[inline]
-    pub fn for_forward(&self, i: usize, xi: DVec3, mut f: impl FnMut(usize)) {
+    pub fn for_forward(
+        &self,
+        i: usize,
+        xi: DVec3,
+        cell_ok: impl Fn(usize) -> bool,
+        mut f: impl FnMut(usize),
+    ) {
         let c = self.coord(xi);
         let (s, m, fa) = (self.order[0], self.order[1], self.order[2]);
         let own = c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2];
         // own cell: j > i
-        let (a, b) = (
-            self.cell_start[own] as usize,
-            self.cell_start[own + 1] as usize,
-        );
-        for j in a.max(i + 1)..b {
-            f(j);
+        if cell_ok(own) {
+            let (a, b) = (
+                self.cell_start[own] as usize,
+                self.cell_start[own + 1] as usize,
+            );
+            for j in a.max(i + 1)..b {
+                f(j);
+            }
         }
         // forward neighbours in lexicographic (slow, mid, fast) order
         for ds in 0..=1i64 {
@@ -165,6 +182,9 @@ impl CellGrid {
                     let idx = cs as usize * self.stride[s]
                         + cm as usize * self.stride[m]
                         + cf as usize * self.stride[fa];
+                    if !cell_ok(idx) {
+                        continue;
+                    }
                     let (a, b) = (
                         self.cell_start[idx] as usize,
                         self.cell_start[idx + 1] as usize,
@@ -179,27 +199,44 @@ impl CellGrid {
 }
 
 /// Build the candidate pairs of particles sorted by cell: rows in increasing i, partners in
-/// increasing j. Returns (offsets, j, block size).
+/// increasing j. With `frozen` flags, pairs of two frozen particles are not searched: a frozen
+/// particle's row visits only the cells that hold an active particle, and only those particles.
+/// Returns (offsets, j, block size).
 pub(crate) fn build_pairs(
     pool: Option<&ThreadPool>,
     grid: &CellGrid,
     pos: &[DVec3],
     radius: &[f64],
     skin: f64,
+    frozen: Option<&[bool]>,
 ) -> (Vec<u32>, Vec<u32>, usize) {
     let n = pos.len();
     const CH: usize = 1024;
     let nch = n.div_ceil(CH);
     let mut counts = vec![0u32; n + 1];
     let cp = SyncPtr::new(&mut counts);
+    let active_cell = frozen.map(|fr| grid.cells_with_active(fr));
     let visit = |i: usize, g: &mut dyn FnMut(usize)| {
         let (xi, ri) = (pos[i], radius[i]);
-        grid.for_forward(i, xi, |j| {
+        let mut near = |j: usize| {
             let c = ri + radius[j] + skin;
             if (xi - pos[j]).length_squared() < c * c {
                 g(j);
             }
-        });
+        };
+        match (frozen, &active_cell) {
+            (Some(fr), Some(cells)) if fr[i] => grid.for_forward(
+                i,
+                xi,
+                |c| cells[c],
+                |j| {
+                    if !fr[j] {
+                        near(j)
+                    }
+                },
+            ),
+            _ => grid.for_forward(i, xi, |_| true, near),
+        }
     };
     for_each(pool, nch, |c| {
         for i in c * CH..((c + 1) * CH).min(n) {
@@ -238,22 +275,31 @@ pub(crate) fn build_pairs(
     (offsets, jj, (band + 1).max(MIN_BLOCK))
 }
 
+/// Dormant pair histories to bring back at a rebuild: the map by (smaller id, larger id), the
+/// particles' ids in the new order, and by id whether the particle woke since the last rebuild.
+pub(crate) struct Waking<'a> {
+    pub dormant: &'a BTreeMap<(u32, u32), History>,
+    pub ids: &'a [u32],
+    pub woken: &'a [bool],
+}
+
 /// Carry contact history over a rebuild: `perm[new] = old` maps new indices to old ones (the
 /// same particle identity), and each new pair (a, b) takes the history of the old pair of the same
-/// two particles, found in the old row of the smaller old index. Pairs that were not candidates
-/// before start open.
+/// two particles, found in the old row of the smaller old index, or, for a pair with a particle
+/// that woke, its dormant history. Pairs that were not candidates before start open.
 pub(crate) fn transfer_history(
     pool: Option<&ThreadPool>,
     perm: &[u32],
     old: &VerletList,
     offsets: &[u32],
     jj: &mut [u32],
+    waking: Option<&Waking>,
 ) -> Vec<History> {
     let n = perm.len();
     let mut hist = vec![History::ZERO; jj.len()];
     // the old list may hold fewer particles (particles were added since)
     let n_old = old.offsets.len().saturating_sub(1);
-    if old.hist.is_empty() || n_old == 0 {
+    if (old.hist.is_empty() || n_old == 0) && waking.is_none() {
         return hist;
     }
     let hp = SyncPtr::new(&mut hist);
@@ -264,22 +310,35 @@ pub(crate) fn transfer_history(
             let pa = perm[a];
             for k in offsets[a] as usize..offsets[a + 1] as usize {
                 // SAFETY: row a belongs to this task.
-                let pb = perm[(unsafe { *jp.at(k) } & PAIR_INDEX) as usize];
+                let b = (unsafe { *jp.at(k) } & PAIR_INDEX) as usize;
+                let pb = perm[b];
                 let (lo, hi) = if pa < pb { (pa, pb) } else { (pb, pa) };
-                if lo as usize >= n_old {
-                    continue;
+                if (lo as usize) < n_old {
+                    let (s, e) = (
+                        old.offsets[lo as usize] as usize,
+                        old.offsets[lo as usize + 1] as usize,
+                    );
+                    let row = &old.j[s..e];
+                    if let Ok(pos) = row.binary_search_by_key(&hi, |x| x & PAIR_INDEX) {
+                        if row[pos] & PAIR_ACTIVE != 0 {
+                            // SAFETY: slot k belongs to row a, which belongs to this task.
+                            unsafe {
+                                *hp.at(k) = old.hist[s + pos];
+                                *jp.at(k) |= PAIR_ACTIVE;
+                            }
+                            continue;
+                        }
+                    }
                 }
-                let (s, e) = (
-                    old.offsets[lo as usize] as usize,
-                    old.offsets[lo as usize + 1] as usize,
-                );
-                let row = &old.j[s..e];
-                if let Ok(pos) = row.binary_search_by_key(&hi, |x| x & PAIR_INDEX) {
-                    if row[pos] & PAIR_ACTIVE != 0 {
-                        // SAFETY: slot k belongs to row a, which belongs to this task.
-                        unsafe {
-                            *hp.at(k) = old.hist[s + pos];
-                            *jp.at(k) |= PAIR_ACTIVE;
+                if let Some(w) = waking {
+                    let (ia, ib) = (w.ids[a], w.ids[b]);
+                    if w.woken[ia as usize] || w.woken[ib as usize] {
+                        if let Some(h) = w.dormant.get(&(ia.min(ib), ia.max(ib))) {
+                            // SAFETY: as above.
+                            unsafe {
+                                *hp.at(k) = *h;
+                                *jp.at(k) |= PAIR_ACTIVE;
+                            }
                         }
                     }
                 }
@@ -315,7 +374,7 @@ mod tests {
         let perm = g.sort(&pos);
         let p: Vec<DVec3> = perm.iter().map(|&o| pos[o as usize]).collect();
         let r: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();
-        let (off, jj, block) = build_pairs(None, &g, &p, &r, skin);
+        let (off, jj, block) = build_pairs(None, &g, &p, &r, skin, None);
         let mut brute = Vec::new();
         for i in 0..n {
             for j in i + 1..n {

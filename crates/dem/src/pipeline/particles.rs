@@ -12,6 +12,7 @@ use glam::DVec3;
 /// Inputs and write pointers of the per-particle pass.
 pub(crate) struct ChunkCtx<'a> {
     pub mat: &'a [u16],
+    pub frozen: &'a [bool],
     pub radius: &'a [f64],
     pub pos: SyncPtr<DVec3>,
     pub vel: SyncPtr<DVec3>,

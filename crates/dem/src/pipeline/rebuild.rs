@@ -1,10 +1,10 @@
 //! Neighbour rebuild: sort the particles by cell, build the candidate pairs and carry their
 //! history over, then find the sphere-body candidates and carry theirs.
-use super::neighbour_grid::{build_pairs, transfer_history, CellGrid};
+use super::neighbour_grid::{build_pairs, transfer_history, CellGrid, Waking};
 use super::{Pipeline, CHUNK};
 use crate::contact::History;
 use crate::par::{for_each, SyncPtr};
-use crate::state::contacts::{BodyContact, VerletList};
+use crate::state::contacts::{BodyContact, VerletList, PAIR_ACTIVE, PAIR_INDEX};
 use crate::state::{State, DEFAULT_SKIN_FRACTION};
 use dem_geometry::Shape;
 use glam::DVec3;
@@ -31,11 +31,33 @@ pub(crate) fn effective_skin(s: &State) -> f64 {
 
 impl Pipeline {
     /// Rebuild the neighbour list: sort by cell, build pairs, carry history, rebuild body
-    /// candidates.
+    /// candidates; with frozen particles, move the history of contacts that became dormant into
+    /// the dormant maps and bring back that of contacts that woke.
     pub(crate) fn rebuild(&mut self, s: &mut State) {
         let n = s.particles.len();
         let skin = effective_skin(s);
         let nb = s.bodies.len();
+        let any_frozen = s.particles.any_frozen();
+        let c = &s.contacts;
+        let dormancy = any_frozen
+            || !c.dormant_pairs.is_empty()
+            || !c.dormant_bodies.is_empty()
+            || !c.woken.is_empty();
+        // ids in the order of the old lists, and by id: frozen now, woken since the last rebuild
+        let (old_ids, frozen_by_id, woken_by_id) = if dormancy {
+            let p = &s.particles;
+            let mut frozen = vec![false; s.next_id as usize];
+            for k in 0..n {
+                frozen[p.id[k] as usize] = p.frozen[k];
+            }
+            let mut woken = vec![false; s.next_id as usize];
+            for &id in &c.woken {
+                woken[id as usize] = true;
+            }
+            (p.id.clone(), frozen, woken)
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
         let perm: Vec<u32> = if n > 0 {
             let p = &mut s.particles;
             let mut lo = DVec3::splat(f64::INFINITY);
@@ -54,17 +76,55 @@ impl Pipeline {
             }
             p.shrink();
             let pool = self.pool();
-            let (offsets, mut jj, block) = build_pairs(pool, &grid, &p.pos, &p.radius, skin);
-            let hist = transfer_history(pool, &perm, &s.contacts.pairs, &offsets, &mut jj);
-            s.contacts.pairs = VerletList {
-                offsets,
-                j: jj,
-                hist,
-                block,
-                disp: 0.0,
-                body_disp: 0.0,
-                skin,
+            let frozen = any_frozen.then_some(&p.frozen[..]);
+            let (offsets, mut jj, block) =
+                build_pairs(pool, &grid, &p.pos, &p.radius, skin, frozen);
+            let waking = Waking {
+                dormant: &s.contacts.dormant_pairs,
+                ids: &p.id,
+                woken: &woken_by_id,
             };
+            let waking = (!s.contacts.woken.is_empty() && !s.contacts.dormant_pairs.is_empty())
+                .then_some(&waking);
+            let hist = transfer_history(pool, &perm, &s.contacts.pairs, &offsets, &mut jj, waking);
+            let old = std::mem::replace(
+                &mut s.contacts.pairs,
+                VerletList {
+                    offsets,
+                    j: jj,
+                    hist,
+                    block,
+                    disp: 0.0,
+                    body_disp: 0.0,
+                    skin,
+                },
+            );
+            if dormancy {
+                let dormant = &mut s.contacts.dormant_pairs;
+                // pairs with a woken particle are back in the list (a closed contact stays a
+                // candidate: its particles have not moved); the others stay asleep
+                if !s.contacts.woken.is_empty() {
+                    dormant
+                        .retain(|&(a, b), _| frozen_by_id[a as usize] && frozen_by_id[b as usize]);
+                }
+                // contacts of the old list whose particles are both frozen now fall asleep
+                let n_old = old.offsets.len().saturating_sub(1);
+                for i in 0..n_old {
+                    let ii = old_ids[i];
+                    if !frozen_by_id[ii as usize] {
+                        continue;
+                    }
+                    for k in old.offsets[i] as usize..old.offsets[i + 1] as usize {
+                        let jd = old_ids[(old.j[k] & PAIR_INDEX) as usize];
+                        if old.j[k] & PAIR_ACTIVE != 0
+                            && frozen_by_id[jd as usize]
+                            && !old.hist[k].is_zero()
+                        {
+                            dormant.insert((ii.min(jd), ii.max(jd)), old.hist[k]);
+                        }
+                    }
+                }
+            }
             perm
         } else {
             s.contacts.pairs = VerletList {
@@ -73,21 +133,41 @@ impl Pipeline {
             };
             Vec::new()
         };
-        self.rebuild_body_contacts(s, &perm, skin);
+        let dorm = dormancy.then_some((&old_ids[..], &frozen_by_id[..], &woken_by_id[..]));
+        self.rebuild_body_contacts(s, &perm, skin, dorm);
+        s.contacts.woken.clear();
+        s.contacts.released.clear();
         self.scratch.resize(n.div_ceil(CHUNK), nb);
         s.contacts.stale = false;
     }
 
     /// Sphere-body candidates: every (particle, body, feature) within the skin, sorted by particle
-    /// index, body and query order, each with the history it had before the rebuild.
-    fn rebuild_body_contacts(&mut self, s: &mut State, perm: &[u32], skin: f64) {
+    /// index, body and query order, each with the history it had before the rebuild. A frozen
+    /// particle has no candidates on fixed bodies: those contacts are dormant. `dorm`: the old
+    /// order's ids and, by id, frozen now and woken since the last rebuild (when anything is or
+    /// was frozen).
+    fn rebuild_body_contacts(
+        &mut self,
+        s: &mut State,
+        perm: &[u32],
+        skin: f64,
+        dorm: Option<(&[u32], &[bool], &[bool])>,
+    ) {
         let old = std::mem::take(&mut s.contacts.bodies);
         let n = s.particles.len();
         let nch = n.div_ceil(CHUNK);
         let aabbs: Vec<_> = s.bodies.iter().map(|b| b.world_aabb()).collect();
+        let fixed: Vec<bool> = s.bodies.iter().map(|b| b.motion.is_fixed()).collect();
+        let mut released = vec![false; s.bodies.len()];
+        for &b in &s.contacts.released {
+            released[b as usize] = true;
+        }
         let mut per_chunk: Vec<Vec<BodyContact>> = vec![Vec::new(); nch];
         let pc = SyncPtr::new(&mut per_chunk);
         let (bodies, pos, radius) = (&s.bodies, &s.particles.pos, &s.particles.radius);
+        let (ids, frozen) = (&s.particles.id, &s.particles.frozen);
+        let dormant = &s.contacts.dormant_bodies;
+        let woken = dorm.map(|d| d.2);
         let old = &old;
         for_each(self.pool(), nch, |c| {
             // SAFETY: one vector per chunk.
@@ -98,7 +178,12 @@ impl Pipeline {
                 let reach = r + skin;
                 let pa = perm.get(a).copied().unwrap_or(a as u32);
                 let first_old = old.partition_point(|e| e.particle < pa);
+                // may a dormant contact of this particle wake now?
+                let wakes = !dormant.is_empty() && woken.is_some_and(|w| w[ids[a] as usize]);
                 for (bi, body) in bodies.iter().enumerate() {
+                    if frozen[a] && fixed[bi] {
+                        continue;
+                    }
                     let bb = &aabbs[bi];
                     if (x + reach).cmplt(bb.min).any() || (x - reach).cmpgt(bb.max).any() {
                         continue;
@@ -107,12 +192,17 @@ impl Pipeline {
                     pts.clear();
                     body.shape.query(local, reach, &mut pts);
                     for sp in &pts {
-                        let hist = old[first_old..]
+                        let mut hist = old[first_old..]
                             .iter()
                             .take_while(|e| e.particle == pa)
                             .find(|e| e.body == bi as u32 && e.feature == sp.feature)
                             .map(|e| e.hist)
                             .unwrap_or(History::ZERO);
+                        if hist.is_zero() && (wakes || (released[bi] && !dormant.is_empty())) {
+                            if let Some(h) = dormant.get(&(ids[a], bi as u32, sp.feature)) {
+                                hist = *h;
+                            }
+                        }
                         out.push(BodyContact {
                             hist,
                             particle: a as u32,
@@ -129,6 +219,19 @@ impl Pipeline {
             bc.extend_from_slice(&v);
         }
         s.contacts.bodies = bc;
+        if let Some((old_ids, frozen_by_id, woken_by_id)) = dorm {
+            let dormant = &mut s.contacts.dormant_bodies;
+            // contacts of woken particles or released bodies are back in the list
+            let _ = woken_by_id;
+            dormant.retain(|&(a, b, _), _| frozen_by_id[a as usize] && fixed[b as usize]);
+            // contacts of frozen particles with fixed bodies fall asleep
+            for e in old.iter() {
+                let id = old_ids[e.particle as usize];
+                if frozen_by_id[id as usize] && fixed[e.body as usize] && !e.hist.is_zero() {
+                    dormant.insert((id, e.body, e.feature), e.hist);
+                }
+            }
+        }
         self.index_body_contacts(s);
     }
 }

@@ -4,9 +4,17 @@
 //! The list's structure is part of the state because it carries the history and fixes the order in
 //! which forces are summed (see [`crate::state`]); how it is built is in
 //! `pipeline`'s neighbour grid.
+//!
+//! **Dormant contacts.** A contact between two frozen particles, or between a frozen particle and
+//! a fixed body, can neither change nor move anything: such a pair is neither searched nor
+//! computed. Its history waits, keyed by the particles' identities (and the body and feature),
+//! in the dormant maps, and returns to the lists at the first rebuild after one side wakes (or
+//! the body starts to move). The maps are ordered, so the state and its checkpoint are
+//! deterministic.
 use crate::contact::History;
 use crate::error::{DemError, DemResult};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Bits of a Verlet-list entry that hold the partner index.
 pub(crate) const PAIR_INDEX: u32 = 0x7fff_ffff;
@@ -65,9 +73,18 @@ pub(crate) struct Contacts {
     pub pairs: VerletList,
     /// sphere-body candidates
     pub bodies: Vec<BodyContact>,
-    /// the lists are out of date (particles or bodies were added or moved by hand): rebuild before
-    /// the next step
+    /// the lists are out of date (particles or bodies were added, moved, frozen or woken by hand):
+    /// rebuild before the next step
     pub stale: bool,
+    /// history of the closed contacts between two frozen particles, by (smaller id, larger id)
+    pub dormant_pairs: BTreeMap<(u32, u32), History>,
+    /// history of the closed contacts between a frozen particle and a fixed body, by
+    /// (particle id, body, feature)
+    pub dormant_bodies: BTreeMap<(u32, u32, u32), History>,
+    /// ids of the particles woken since the last rebuild (their dormant contacts return then)
+    pub woken: Vec<u32>,
+    /// bodies set moving since the last rebuild (their dormant contacts return then)
+    pub released: Vec<u32>,
 }
 
 impl Default for Contacts {
@@ -76,13 +93,18 @@ impl Default for Contacts {
             pairs: VerletList::default(),
             bodies: Vec::new(),
             stale: true,
+            dormant_pairs: BTreeMap::new(),
+            dormant_bodies: BTreeMap::new(),
+            woken: Vec::new(),
+            released: Vec::new(),
         }
     }
 }
 
 impl Contacts {
-    /// Check the lists against `n` particles and `n_bodies` bodies (a checkpoint's sanity check).
-    pub fn validate(&self, n: usize, n_bodies: usize) -> DemResult<()> {
+    /// Check the lists against `n` particles with ids below `next_id` and `n_bodies` bodies (a
+    /// checkpoint's sanity check).
+    pub fn validate(&self, n: usize, next_id: u32, n_bodies: usize) -> DemResult<()> {
         let bad = |s: &str| Err(DemError::BadCheckpoint(s.into()));
         let nl = &self.pairs;
         if !nl.offsets.is_empty() {
@@ -117,6 +139,19 @@ impl Contacts {
                 .any(|w| w[1].particle < w[0].particle)
         {
             return bad("inconsistent body contacts");
+        }
+        if self
+            .dormant_pairs
+            .keys()
+            .any(|&(a, b)| a >= b || b >= next_id)
+            || self
+                .dormant_bodies
+                .keys()
+                .any(|&(a, b, _)| a >= next_id || b as usize >= n_bodies)
+            || self.woken.iter().any(|&a| a >= next_id)
+            || self.released.iter().any(|&b| b as usize >= n_bodies)
+        {
+            return bad("inconsistent dormant contacts");
         }
         Ok(())
     }

@@ -18,6 +18,9 @@ pub(crate) struct Particles {
     pub torque: Vec<DVec3>,
     /// sum of rolling-torque magnitudes of the last step, mu_r F_n^s r_con
     pub roll: Vec<f64>,
+    /// frozen: not integrated (at rest), its contacts with other frozen particles and with fixed
+    /// bodies kept dormant (see [`crate::state::contacts`])
+    pub frozen: Vec<bool>,
 }
 
 impl Particles {
@@ -37,6 +40,7 @@ impl Particles {
             self.force.len(),
             self.torque.len(),
             self.roll.len(),
+            self.frozen.len(),
         ]
         .iter()
         .all(|&m| m == n)
@@ -57,6 +61,7 @@ impl Particles {
         p(&mut self.force, perm);
         p(&mut self.torque, perm);
         p(&mut self.roll, perm);
+        p(&mut self.frozen, perm);
     }
 
     pub fn shrink(&mut self) {
@@ -69,6 +74,7 @@ impl Particles {
         self.force.shrink_to_fit();
         self.torque.shrink_to_fit();
         self.roll.shrink_to_fit();
+        self.frozen.shrink_to_fit();
     }
 
     /// Bytes held (capacities).
@@ -82,6 +88,12 @@ impl Particles {
             + cap(&self.force)
             + cap(&self.torque)
             + cap(&self.roll)
+            + cap(&self.frozen)
+    }
+
+    /// Whether any particle is frozen.
+    pub fn any_frozen(&self) -> bool {
+        self.frozen.iter().any(|&f| f)
     }
 }
 

@@ -180,6 +180,7 @@ impl World {
         p.force.resize(m, DVec3::ZERO);
         p.torque.resize(m, DVec3::ZERO);
         p.roll.resize(m, 0.0);
+        p.frozen.resize(m, false);
         self.state.contacts.stale = true;
         self.pipe.invalidate();
         Ok(ids)
@@ -213,7 +214,88 @@ impl World {
             b.motion = old;
             return Err(e);
         }
+        // a body that starts or stops moving changes which of its contacts with frozen particles
+        // are dormant
+        let (was, is) = (old.is_fixed(), b.motion.is_fixed());
+        if was != is {
+            self.state.contacts.stale = true;
+            if was {
+                self.state.contacts.released.push(index as u32);
+            }
+        }
         Ok(())
+    }
+
+    /// Freeze (`true`) or wake (`false`) every particle, in the engine's current order (see
+    /// [`ids`](Self::ids)).
+    ///
+    /// A frozen particle is not integrated: freezing sets its velocity and spin to zero and it
+    /// stays where it is. It still pushes on active particles and on moving bodies with the full
+    /// contact law and history; a pair of frozen particles, and a frozen particle against a fixed
+    /// body, is neither searched nor computed (its history waits, see
+    /// [`crate::state::contacts`]), so such contacts are missing from a frozen particle's
+    /// [`contact_forces`](Self::contact_forces) and from fixed bodies' forces. Waking is the
+    /// reverse, from rest. Both take effect at the next step (which rebuilds the lists), are part
+    /// of the state and its checkpoint, and leave a world with nothing frozen bitwise as it was.
+    /// Returns the number of frozen particles.
+    pub fn set_frozen(&mut self, frozen: &[bool]) -> DemResult<usize> {
+        let p = &mut self.state.particles;
+        if frozen.len() != p.len() {
+            return Err(DemError::invalid(
+                "frozen length",
+                frozen.len(),
+                format!("{} (one flag per particle)", p.len()),
+            ));
+        }
+        let mut changed = false;
+        for (k, &f) in frozen.iter().enumerate() {
+            if f == p.frozen[k] {
+                continue;
+            }
+            changed = true;
+            p.frozen[k] = f;
+            if f {
+                p.vel[k] = DVec3::ZERO;
+                p.omega[k] = DVec3::ZERO;
+            } else {
+                self.state.contacts.woken.push(p.id[k]);
+            }
+        }
+        if changed {
+            self.state.contacts.stale = true;
+        }
+        Ok(frozen.iter().filter(|&&f| f).count())
+    }
+
+    /// Freeze by region and speed: every particle inside the box [`min`, `max`] is active; outside
+    /// it, a particle slower than `speed_below` [m/s] freezes and a faster one stays as it is.
+    /// Returns the number of frozen particles (see [`set_frozen`](Self::set_frozen)).
+    pub fn freeze_outside(&mut self, min: DVec3, max: DVec3, speed_below: f64) -> DemResult<usize> {
+        check_vec("freeze box min", min)?;
+        check_vec("freeze box max", max)?;
+        if !(speed_below.is_finite() && speed_below >= 0.0) {
+            return Err(DemError::invalid("speed_below", speed_below, "finite >= 0"));
+        }
+        let p = &self.state.particles;
+        let v2 = speed_below * speed_below;
+        let mask: Vec<bool> = (0..p.len())
+            .map(|k| {
+                let x = p.pos[k];
+                let inside = x.cmpge(min).all() && x.cmple(max).all();
+                !inside && (p.frozen[k] || p.vel[k].length_squared() < v2)
+            })
+            .collect();
+        self.set_frozen(&mask)
+    }
+
+    /// Frozen flags in the engine's current order (see [`set_frozen`](Self::set_frozen)).
+    pub fn frozen(&self) -> &[bool] {
+        &self.state.particles.frozen
+    }
+
+    /// Number of frozen particles.
+    pub fn n_frozen(&self) -> usize {
+        self.state.particles.frozen.iter().filter(|&&f| f).count()
     }
 
     /// Move a body (forces a neighbour rebuild).
@@ -572,9 +654,13 @@ impl World {
     pub fn memory_breakdown(&self) -> (f64, f64, f64, f64) {
         let n = self.state.particles.len().max(1) as f64;
         let a = self.state.particles.bytes();
-        let nl = &self.state.contacts.pairs;
-        let l = cap(&nl.offsets) + cap(&nl.j) + cap(&nl.hist);
-        let o = cap(&self.state.contacts.bodies) + self.pipe.bytes();
+        let c = &self.state.contacts;
+        let nl = &c.pairs;
+        // dormant contacts: entries only (a lower bound of what the ordered maps hold)
+        let dormant = c.dormant_pairs.len() * std::mem::size_of::<((u32, u32), History)>()
+            + c.dormant_bodies.len() * std::mem::size_of::<((u32, u32, u32), History)>();
+        let l = cap(&nl.offsets) + cap(&nl.j) + cap(&nl.hist) + dormant;
+        let o = cap(&c.bodies) + self.pipe.bytes();
         (
             a as f64 / n,
             l as f64 / n,

@@ -5,6 +5,7 @@ use crate::material::{Material, PairParams, PairTable};
 use crate::{BodyShape, SpinRate};
 use dem_geometry::Plane;
 
+mod frozen;
 mod golden;
 
 /// A fixed plane through `point` with unit normal `normal` (pointing into the particles).

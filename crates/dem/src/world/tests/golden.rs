@@ -96,7 +96,28 @@ fn table(w: &World) -> Vec<[f64; 7]> {
 fn golden_forces() {
     let mut w = golden_world();
     w.step(20).unwrap();
-    let rows = table(&w);
+    check_against_golden(&w);
+}
+
+/// With nothing frozen the engine is the same as before frozen particles existed: the golden
+/// forces again after the flags were set (all false), and the same bits as a world that never
+/// heard of them.
+#[test]
+fn golden_forces_with_nothing_frozen() {
+    let mut w = golden_world();
+    let n = w.n_particles();
+    assert_eq!(w.set_frozen(&vec![false; n]).unwrap(), 0);
+    w.step(20).unwrap();
+    check_against_golden(&w);
+    assert_eq!(w.state_hash(), {
+        let mut v = golden_world();
+        v.step(20).unwrap();
+        v.state_hash()
+    });
+}
+
+fn check_against_golden(w: &World) {
+    let rows = table(w);
     let n_contacts = w.contacts().len();
     assert!(
         n_contacts > rows.len(),
