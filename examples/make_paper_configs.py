@@ -65,17 +65,21 @@ def quick_travel() -> float:
     return 0.750 - 0.020 + 2 * 0.015 + 0.006
 
 
+WINDOW = ('[window]\nmode = "auto"  # compute only the soil around the disc (margins: the defaults of '
+          'TravellingWindow);\n               # --window off computes every particle\n')
+
+
 def run_file(scale: str, sweep: int, tilt: int) -> str:
     common = (f'kind = "disc-run"\nsweep = {sweep}\ntilt = {tilt}\ndepth = "67 mm"\nspeed = "2 km/h"\n'
               f'# rotation: Table 4\'s measured rpm for this setting (rotation.rpm left out)\n')
     if scale == "full":
-        return f"# The paper's DEM setting sweep {sweep} deg, tilt {tilt} deg.\n{FULL_NOTE}\n{common}"
+        return f"# The paper's DEM setting sweep {sweep} deg, tilt {tilt} deg.\n{FULL_NOTE}\n{common}\n{WINDOW}"
     travel = quick_travel()
     return (f"# The paper's DEM setting sweep {sweep} deg, tilt {tilt} deg.\n{QUICK_NOTE}\n{common}"
             f'travel = "{1e3 * travel:.1f} mm"\nlog_interval = "1 ms"\nsnapshot_interval = "100 ms"\n\n'
             '[steady]\nmargin = "100 mm"  # engaged 100 mm (3.3 particle diameters) clear of the bed\'s ends: '
             'soil pushed\n                   # ahead of the disc piles against the exit wall from about 50 mm\n\n'
-            + _quick_bed_tables("bed."))
+            + WINDOW + "\n" + _quick_bed_tables("bed."))
 
 
 def bed_file(scale: str) -> str:
