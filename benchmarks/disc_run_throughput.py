@@ -64,9 +64,15 @@ def quick_bed(threads: int) -> Path:
     from discforce.config.dem import load_scenario
     from discforce.dem.scenarios.bed import Bed, prepare_bed
 
+    from discforce.dem.engine import BadCheckpointError
+
     folder = CACHE / "quick-bed"
     if (folder / "bed.json").is_file() and (folder / "bed.bin").is_file():
-        return folder
+        try:
+            Bed.load(folder).world(1)
+            return folder
+        except BadCheckpointError:  # written by another version of the engine: prepare it again
+            pass
     cfg = load_scenario(QUICK / "bed.toml")
     with tempfile.TemporaryDirectory() as work:
         prepare_bed(cfg, work, save_to=folder)
@@ -97,14 +103,17 @@ def time_run(config: Path, bed: Path, threads: int, window: str | None) -> dict:
 
 def time_bed(threads: int, steps: int, settle: int = 3000, n: int = 49392) -> dict:
     """dem_throughput.py's standard bed, ``steps`` steps (its cached settled bed)."""
-    from discforce.dem.engine import World
+    from discforce.dem.engine import BadCheckpointError, World
 
     mod = _standard_bed_module()
     CACHE.mkdir(exist_ok=True)
     w = mod.build(n)
     cached = CACHE / f"bed-{n}-{settle}.bin"
     if cached.exists():
-        w = World.from_checkpoint(str(cached), w.shapes())
+        try:
+            w = World.from_checkpoint(str(cached), w.shapes())
+        except BadCheckpointError:  # written by another version of the engine: settle it again
+            cached.unlink()
     w.set_threads(threads)
     w.set_time_step(1e-5)
     if not cached.exists():

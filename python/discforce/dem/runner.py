@@ -516,6 +516,7 @@ class Runner:
         with _Progress(self.show, label, remaining, self.world.n_particles) as bar:
             while not self.state.finished and self.state.done < n_max:
                 k = min(chunk, n_max - self.state.done)
+                bar.n = max(int(self.world.n_particles) - int(self.world.n_frozen), 1)  # computed ones
                 bar.advance(k, self._step(k))
                 stop = self._boundary(on_boundary, n_max)
                 if self.folder is not None and time.monotonic() - self._last_save >= self.every:

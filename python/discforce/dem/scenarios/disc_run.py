@@ -46,6 +46,21 @@ placed) and after; ``furrow.csv`` holds the profiles and the summary their depth
 width and areas. The **throw**: particles of the surface layer (top within one largest diameter of
 the surface) that moved more than one mean diameter: how many, their mean and largest y displacement
 (positive toward +y), mean x displacement and largest rise.
+
+Each steady mean of D, V and S has its standard error ``*_se_N`` from the series' autocorrelation
+(:func:`~discforce.dem.post.steady_state.autocorrelated_standard_error`): force rows 1 ms apart are far
+from independent, and sd / sqrt(n) would understate the error several times.
+
+Window and cost
+---------------
+With ``[window] mode = "auto"`` (or ``--window auto``) only the soil in a box that travels with the
+disc is computed, the rest frozen (:mod:`discforce.dem.window`); the box is updated at force-row
+boundaries, so a resumed run takes the same decisions. ``particle_steps`` counts the particle-steps
+computed (active particles times steps, summed over the run), ``active_particles_mean`` is that over
+the steps, ``travelling_window`` the window's settings (None when off). The last key, ``timing``
+(wall time of the run stage over all its sessions, the part inside the engine, particle-steps per
+second of wall time, threads), is the only part of summary.json that differs between two runs of the
+same config: everything else is bitwise the same, resumed or not.
 """
 
 from __future__ import annotations
