@@ -160,3 +160,13 @@ def test_autocorrelated_standard_error_of_independent_and_constant_series():
     y = np.random.default_rng(3).normal(5.0, 2.0, 20000)
     assert autocorrelated_standard_error(y) == pytest.approx(y.std(ddof=1) / math.sqrt(y.size), rel=0.10)
     assert autocorrelated_standard_error(np.full(100, 7.0)) == 0.0
+
+
+def test_a_series_shorter_than_its_correlation_errs_high():
+    """AR(1) with phi 0.99 (tau 199 samples) over 300 samples: no window M >= 5 tau fits; the estimate
+    must not collapse (the sample autocorrelations of a de-meaned series sum to zero, so the sum over all
+    lags is about 0) and is the largest partial sum instead: above 10, far above 1/n."""
+    from discforce.dem.post.steady_state import integrated_autocorrelation_time
+
+    for seed in range(5):
+        assert integrated_autocorrelation_time(ar1(300, 1.0, 0.99, seed)) > 10.0

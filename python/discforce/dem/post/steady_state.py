@@ -116,8 +116,10 @@ SOKAL_C = 5.0  # window constant of the integrated autocorrelation time (Sokal 1
 def integrated_autocorrelation_time(y: Sequence[float], c: float = SOKAL_C) -> float:
     """tau = 1 + 2 sum_{k=1..M} rho_k (in samples) with Sokal's window M >= c tau(M) (module notes).
 
-    A constant series gives 1. A series shorter than its own window (no M < n with M >= c tau(M))
-    gives tau(n - 1): then the record is too short to resolve its correlation, and the value errs low."""
+    A constant series gives 1. A series shorter than its own window (no M < n with M >= c tau(M)) is
+    too short to resolve its correlation; it gives the largest tau(M) over all M, which errs high (not
+    tau(n - 1): the sample autocorrelations of a series less its mean sum to zero over all lags, so
+    tau(n - 1) is about 0)."""
     y = np.asarray(y, dtype=float)
     n = y.size
     if n < 2:
@@ -131,8 +133,8 @@ def integrated_autocorrelation_time(y: Sequence[float], c: float = SOKAL_C) -> f
     acf = np.fft.irfft(f * np.conj(f), size)[:n] / var
     taus = 2.0 * np.cumsum(acf) - 1.0  # tau(M) = 1 + 2 sum_{k=1..M} rho_k, rho_0 = 1
     ok = np.arange(n) >= c * taus
-    m = int(np.argmax(ok)) if ok.any() else n - 1
-    return max(float(taus[m]), 1.0 / n)
+    tau = float(taus[int(np.argmax(ok))]) if ok.any() else float(taus.max())
+    return max(tau, 1.0 / n)
 
 
 def autocorrelated_standard_error(y: Sequence[float], c: float = SOKAL_C) -> float:
