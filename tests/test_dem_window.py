@@ -16,11 +16,11 @@ from discforce.errors import ConfigError
 
 
 def test_default_margins_follow_depth_and_particle_size():
-    """Defaults (TravellingWindow's docstring): ahead 2 d + 4 d_p, behind d + 4 d_p, sides 1.5 d + 4 d_p,
+    """Defaults (TravellingWindow's docstring): ahead 6 d + 4 d_p, behind d + 4 d_p, sides 1.5 d + 4 d_p,
     below d / 2 + 3 d_p; at the paper's resolution (d 67 mm, d_p 19 mm) the window of the widest
-    footprint (330 mm) is about the spec's 0.73 m wide."""
+    footprint (330 mm) is 0.683 m wide."""
     m = TravellingWindow().margins(0.067, 0.019)
-    assert m == pytest.approx({"ahead": 0.210, "behind": 0.143, "sides": 0.1765, "below": 0.0905}, rel=1e-12)
+    assert m == pytest.approx({"ahead": 0.478, "behind": 0.143, "sides": 0.1765, "below": 0.0905}, rel=1e-12)
     assert 0.330 + 2 * m["sides"] == pytest.approx(0.683, rel=1e-12)
     given = TravellingWindow(ahead="100 mm", scale=1.5).margins(0.067, 0.019)
     assert given["ahead"] == pytest.approx(0.150, rel=1e-12)

@@ -403,18 +403,22 @@ class TravellingWindow(Model):
     it heaps) with margins ahead, behind, to each side and below; it moves with the disc. Particles in
     it are computed; soil ahead wakes when the box reaches it; a particle outside it is frozen once its
     speed has stayed below ``rest_speed`` for ``rest_time``. A frozen particle still pushes on the
-    computed ones and on the disc with its full contact law (the engine's frozen particles). Defaults
-    of the margins, with d the working depth and d_p the largest particle diameter (choice, sized to the
-    spec's 0.73 x 0.73 x 0.17 m window at the paper's resolution, where the soil more than a few
-    particle diameters off the footprint neither moves nor changes the force): ahead 2 d + 4 d_p (the
-    soil pushed ahead of a tool fails over about one to two depths), behind d + 4 d_p, each side
-    1.5 d + 4 d_p, below the footprint d / 2 + 3 d_p."""
+    computed ones and on the disc with its full contact law (the engine's frozen particles), but it
+    does not yield: the frozen soil is a rigid rough wall. Defaults of the margins, with d the working
+    depth and d_p the largest particle diameter (choice): ahead 6 d + 4 d_p, behind d + 4 d_p, each side
+    1.5 d + 4 d_p, below the footprint d / 2 + 3 d_p. The margin ahead is the one that matters: a compacted
+    bed carries the disc's push well ahead of the soil that moves, and at the quick scale (d 67 mm,
+    d_p 30 mm, sweep 45) frozen soil 254 mm ahead of the footprint (2 d + 4 d_p) raised the draught
+    while the disc entered by 12-16 % in each of four runs, 350 mm by 8-9 %, 500 mm by 2-5 %, within
+    the scatter of runs without a window (examples/README.md). At the paper's resolution the defaults
+    make a box of about 0.95 m along the longest footprint (sweep 6), 0.68 m across the widest (sweep
+    90) and 0.16 m deep, about 20,000 of the bin's 359,000 particles."""
 
     mode: Literal["auto", "off"] = _param(
         "off", "auto: compute the window only; off: every particle at every step.",
         "choice: off unless asked, as every existing run; the paper's and quick examples say auto")
     ahead: Length(0.0, 100.0, lo_open=False) | None = _param(
-        None, "Margin ahead of the footprint's leading edge (m); none: 2 d + 4 d_p.", "choice")
+        None, "Margin ahead of the footprint's leading edge (m); none: 6 d + 4 d_p.", "choice")
     behind: Length(0.0, 100.0, lo_open=False) | None = _param(
         None, "Margin behind the footprint's trailing edge (m); none: d + 4 d_p.", "choice")
     sides: Length(0.0, 100.0, lo_open=False) | None = _param(
@@ -439,7 +443,7 @@ class TravellingWindow(Model):
         """The four margins (m) for working depth d and largest particle diameter d_p, scaled."""
         d, dp = float(depth), float(particle_diameter)
         given = {"ahead": self.ahead, "behind": self.behind, "sides": self.sides, "below": self.below}
-        derived = {"ahead": 2.0 * d + 4.0 * dp, "behind": d + 4.0 * dp, "sides": 1.5 * d + 4.0 * dp,
+        derived = {"ahead": 6.0 * d + 4.0 * dp, "behind": d + 4.0 * dp, "sides": 1.5 * d + 4.0 * dp,
                    "below": 0.5 * d + 3.0 * dp}
         return {k: self.scale * (derived[k] if v is None else float(v)) for k, v in given.items()}
 
