@@ -6,9 +6,8 @@
 * A windowed run killed with SIGKILL and resumed gives the same summary.json (all but its timing) and
   forces.csv as the same run uninterrupted.
 * At the quick scale (examples/paper/quick/sweep45-tilt0.toml on one bed) the default window against no
-  window: the mean draught, vertical and side force over the engaged record, averaged over four
-  realisations of each, agree within two combined standard errors and within 10 % (see the test for
-  why four and why the engaged record).
+  window: the steady means of draught, vertical and side force, averaged over six realisations of
+  each, agree within two combined standard errors and within 10 % (see the test for why six).
 """
 
 import json
@@ -128,42 +127,26 @@ def test_killed_windowed_run_resumes_to_the_same_summary(tmp_path, tiny_bed):
     assert (run / "forces.csv").read_bytes() == (tmp_path / "ref" / "forces.csv").read_bytes()
 
 
-FACTORS = (0.2, 0.199, 0.198, 0.201)  # time step factors: four realisations of each mode
-
-
-def engaged_means(folder: Path) -> list[float]:
-    """Mean draught, vertical and side force over the engaged record (footprint inside the bed with the
-    steady criterion's margin): the same stretch of travel for every run of a setting."""
-    from discforce.dem.post.steady_state import engaged_mask
-    from discforce.dem.scenarios.bed import Bed
-    from discforce.dem.scenarios.disc_run import RunPlan, load_run_config
-    from discforce.dem.runner import RunFolder
-    from discforce.io.tables import read_forces
-
-    run = RunFolder(folder)
-    plan = RunPlan.from_dict(run.info()["plan"])
-    rec = read_forces(run.forces)
-    layout = Bed.load(run.bed, need_checkpoint=False).layout
-    m = engaged_mask(rec["x_m"] + plan.x_offset, (0.0, layout.length), plan.half_length,
-                     load_run_config(run).steady.margin)
-    assert m.sum() > 100
-    return [float(rec[f"{k}_N"][m].mean()) for k in ("draught", "vertical", "side")]
+FACTORS = (0.2, 0.199, 0.198, 0.201, 0.196, 0.197)  # time step factors: six realisations of each mode
 
 
 @pytest.mark.slow
-def test_quick_scale_window_changes_no_mean_force(tmp_path):
+def test_quick_scale_window_changes_no_steady_mean(tmp_path):
     """examples/paper/quick/sweep45-tilt0.toml with its own [window] (the default margins) against
-    --window off on one quick bed, each run at four time steps (factor 0.2, 0.199, 0.198, 0.201).
+    --window off on one quick bed, each run at six time step factors (0.2, 0.199, 0.198, 0.201, 0.196,
+    0.197): twelve quick runs, about six minutes on 2 free cores.
 
-    Why not one run of each, compared on their steady means with the standard errors of their
-    autocorrelation, as first planned: a disc run is chaotic, and at this scale (30 mm particles, a
-    steady window of about 120 mm of travel, four particle diameters) two runs *without* a window whose
-    time steps differ by 1.5 % differ over the same stretch by 9-13 % in each force, 2-4 of their
-    combined autocorrelation standard errors; each run's steady window is moreover its own stretch.
-    So: each run's mean force over the engaged record (the same 320 mm of travel for every run), the
-    mean of the four runs of each mode, its standard error from their scatter, s / sqrt(4).
-    Tolerances: the issue's, two combined standard errors (a 95 % two-sided test of equal means) and
-    10 % of the no-window mean."""
+    Why not one run of each, compared on their steady means with the standard errors from each
+    record's autocorrelation, as first planned: a disc run is chaotic, and at this scale (30 mm
+    particles; a steady window of about 120 mm of travel, four particle diameters, each run its own)
+    two runs *without* a window whose time steps differ by 1.5 % differ in their steady means by 6-14 %,
+    two to four of their combined autocorrelation standard errors (43-131 N). The scatter between
+    realisations is several times what one record's autocorrelation says. So: the mean over the six
+    runs of each mode of the summary's steady means, the standard error of each from the scatter of its
+    six runs, s / sqrt(6). Tolerances: the issue's, two combined standard errors (a 95 % two-sided test
+    of equal means) and 10 % of the no-window mean. Measured (these factors): draught +1.9 %, vertical
+    +6.2 %, side +2.7 %, at 0.4, 1.0 and 0.6 combined standard errors. The run is deterministic, so the
+    outcome is too."""
     from discforce.dem.scenarios.bed import start_bed
 
     bed = tmp_path / "bed"
@@ -176,8 +159,9 @@ def test_quick_scale_window_changes_no_mean_force(tmp_path):
         cfg.write_text(src.read_text().replace('\nlog_interval', f"\ntime_step_factor = {f}\nlog_interval", 1))
         for mode in means:
             s = start_run(cfg, tmp_path / f"{mode}-{f}", bed=bed, window=mode, show=False)
-            means[mode].append(engaged_means(tmp_path / f"{mode}-{f}"))
-            print(mode, f, s["active_particles_mean"], means[mode][-1])
+            means[mode].append([s[f"{k}_N"] for k in ("draught", "vertical", "side")])
+            if mode == "auto":
+                assert s["active_particles_mean"] < 0.95 * s["particles"]  # the window does freeze
     for j, k in enumerate(("draught", "vertical", "side")):
         a = np.array([m[j] for m in means["auto"]])
         b = np.array([m[j] for m in means["off"]])

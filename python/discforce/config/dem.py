@@ -409,8 +409,8 @@ class TravellingWindow(Model):
     1.5 d + 4 d_p, below the footprint d / 2 + 3 d_p. The margin ahead is the one that matters: a compacted
     bed carries the disc's push well ahead of the soil that moves, and at the quick scale (d 67 mm,
     d_p 30 mm, sweep 45) frozen soil 254 mm ahead of the footprint (2 d + 4 d_p) raised the draught
-    while the disc entered by 12-16 % in each of four runs, 350 mm by 8-9 %, 500 mm by 2-5 %, within
-    the scatter of runs without a window (examples/README.md). At the paper's resolution the defaults
+    while the disc entered by 11-16 % in each of four runs, 350 mm by 8-9 %, 500 mm by 2-5 %, against a
+    scatter of 2.5 % between runs without a window (examples/README.md). At the paper's resolution the defaults
     make a box of about 0.95 m along the longest footprint (sweep 6), 0.68 m across the widest (sweep
     90) and 0.16 m deep, about 20,000 of the bin's 359,000 particles."""
 
