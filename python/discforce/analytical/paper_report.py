@@ -22,6 +22,12 @@ COMPONENTS = ("draught", "vertical", "side")
 # A stated effect "agrees" when the model's reduction is within this many percentage points of the
 # stated one: a reading aid for the table, not a test (the measured scatter is not given in the text).
 AGREE_PP = 10.0
+# Noise floor (choice): a force below which a ratio of two forces means nothing. The paper's load cells
+# have a 5 kN capacity (section 2.1); 0.1 % of it, 5 N, is taken as what a measurement resolves. The
+# model's own round-off (1e-13 N for a force that is zero by symmetry) lies far below it. A tilt effect
+# is compared only where the force at both tilts is above the floor; otherwise its verdict is
+# "not comparable", with the reason.
+NOISE_FLOOR_N = 5.0
 
 
 def paper_settings() -> list[tuple[float, float]]:
@@ -61,12 +67,22 @@ def stated_effects(rows: list[dict]) -> list[dict]:
     for e in facts["tilt_effect"]:
         x0 = _value(rows, e["sweep_deg"], 0.0, e["component"])
         x20 = _value(rows, e["sweep_deg"], 20.0, e["component"])
-        model = 100.0 * (x0 - x20) / x0 if x0 != 0 else math.nan
+        below = [f"{x:.3g} N at tilt {t:g} deg" for x, t in ((x0, 0.0), (x20, 20.0)) if not abs(x) > NOISE_FLOOR_N]
+        if below:
+            model = math.nan
+            verdict = "not comparable"
+            reason = (f"the model's {e['component']} force is below the noise floor of {NOISE_FLOOR_N:g} N "
+                      f"({', '.join(below)}), so its ratio is round-off")
+        else:
+            model = 100.0 * (x0 - x20) / x0
+            verdict = "agrees" if abs(model - e["reduction_pct"]) <= AGREE_PP else "disagrees"
+            reason = f"within {AGREE_PP:g} percentage points" if verdict == "agrees" else (
+                f"{model - e['reduction_pct']:+.0f} percentage points from the stated value")
         out.append({
             "effect": f"tilt 0->20 deg lowers {e['component']} at sweep {e['sweep_deg']:g} deg",
-            "stated": f"{e['reduction_pct']:.0f} %", "model": f"{model:.0f} %",
-            "stated_value": e["reduction_pct"], "model_value": model,
-            "agrees": bool(abs(model - e["reduction_pct"]) <= AGREE_PP), "source": e["source"],
+            "stated": f"{e['reduction_pct']:.0f} %", "model": "-" if math.isnan(model) else f"{model:.0f} %",
+            "stated_value": e["reduction_pct"], "model_value": model, "model_N": (x0, x20),
+            "verdict": verdict, "reason": reason, "agrees": verdict == "agrees", "source": e["source"],
         })
     sweeps = facts["setup"]["sweeps_deg"]
     for tr in facts["trend"]:
@@ -76,7 +92,9 @@ def stated_effects(rows: list[dict]) -> list[dict]:
         out.append({
             "effect": tr["text"] + " (tilt 0)", "stated": f"{tr['kind'].replace('_', ' ')} {tr['sweep_deg']:g} deg",
             "model": f"{tr['kind'].replace('_', ' ')} {at:g} deg", "stated_value": tr["sweep_deg"],
-            "model_value": at, "agrees": bool(at == tr["sweep_deg"]), "source": tr["source"],
+            "model_value": at, "verdict": "agrees" if at == tr["sweep_deg"] else "disagrees",
+            "reason": "extreme among the paper's four sweeps at tilt 0", "agrees": bool(at == tr["sweep_deg"]),
+            "source": tr["source"],
         })
     return out
 

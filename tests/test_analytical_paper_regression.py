@@ -1,0 +1,91 @@
+"""Paper mode stays the reproduction: its numbers at the paper's eight settings are pinned.
+
+The table below was printed by ``discforce.analytical.paper_report.run_settings`` at commit a2642c1
+(branch main, before the full mode was added), default options (curved factors, paper mode,
+sine rule for the active length), soil preset ``sandy-loam-ttt``. Columns: sweep (deg), tilt (deg),
+Table 4 rpm, draught, vertical, side (N) at that rpm; the free rpm from the torque balance and the
+draught, vertical, side (N) at that rpm. The side force at sweep 90 deg was 7e-14 N (round-off of a
+force that is zero by symmetry) and is written as 0.
+"""
+
+import pytest
+
+from discforce.analytical import Options
+from discforce.analytical.paper_report import run_settings, stated_effects
+
+# sweep, tilt, rpm, D, V, S, free rpm, D_free, V_free, S_free   (commit a2642c1)
+CURVED = [
+    (6, 0, 24.22, 258.157912848, 298.990870705, 641.880929911, 26.4429190704, 163.70356748, 346.912602906, 649.047693851),
+    (26, 0, 22.6, 681.238488364, 387.483042558, 702.534667913, 24.5254523638, 464.561066465, 500.753706282, 801.444880851),
+    (45, 0, 18.45, 1106.04458375, 335.579965126, 438.261465961, 19.5394501904, 785.695462727, 593.610351278, 748.250976838),
+    (90, 0, 0, 1163.90218754, 637.498433228, 0, 0, 1163.90218754, 637.498433228, 0),
+    (6, 20, 21.98, 208.908571392, 5.22573384241, 396.005496729, 26.6953713111, 107.38443526, 72.045189599, 429.012529639),
+    (26, 20, 19.38, 500.724728705, -69.2569879931, 368.919284869, 24.8072478284, 308.393925172, 111.034986237, 533.44826557),
+    (45, 20, 17.07, 699.213906909, -126.313447443, 192.322008463, 19.7824726226, 524.099261774, 134.04170369, 499.492578561),
+    (90, 20, 0, 778.414426493, 144.258093395, 0, 0, 778.414426493, 144.258093395, 0),
+]
+# sweep, tilt, rpm, D, V, S, free rpm with planar factors (commit a2642c1)
+PLANAR = [
+    (6, 0, 24.22, 409.860490994, 469.449543223, 1045.76250224, 26.4499144483),
+    (26, 0, 22.6, 1093.31358285, 607.953963107, 1150.10200861, 24.533998626),
+    (45, 0, 18.45, 1780.52328082, 525.77995775, 730.849249748, 19.5472023053),
+    (90, 0, 0, 1891.72032306, 1001.48608441, 0, 0),
+    (6, 20, 21.98, 222.376473399, 3.9976180969, 424.897105977, 26.6966149101),
+    (26, 20, 19.38, 534.570808336, -75.6913982961, 397.219140185, 24.8086635352),
+    (45, 20, 17.07, 747.861269376, -136.679182156, 209.183450044, 19.7836432535),
+    (90, 20, 0, 834.642880408, 150.734113999, 0, 0),
+]
+
+# The table holds 12 significant digits; 1e-9 relative admits a reordered floating-point sum,
+# and nothing that changes the physics (a change of 1e-9 of a force is 1e-6 N here).
+REL = 1e-9
+
+
+def _close(model, pinned, scale):
+    # zero-by-symmetry entries: round-off only, well below 1e-9 of the force's scale
+    if pinned == 0:
+        return abs(model) <= 1e-9 * scale
+    return model == pytest.approx(pinned, rel=REL)
+
+
+@pytest.fixture(scope="module")
+def curved_rows():
+    return run_settings(Options())
+
+
+def test_paper_mode_curved_factors_unchanged(curved_rows):
+    for r, pin in zip(curved_rows, CURVED):
+        assert (r["sweep_deg"], r["tilt_deg"]) == pin[:2]
+        got = (r["rpm"], r["draught_N"], r["vertical_N"], r["side_N"], r["predicted_rpm"],
+               r["predicted_draught_N"], r["predicted_vertical_N"], r["predicted_side_N"])
+        for g, p in zip(got, pin[2:]):
+            assert _close(g, p, r["P_N"]), (pin[:2], got, pin[2:])
+
+
+def test_paper_mode_planar_factors_unchanged():
+    rows = run_settings(Options(factors="planar"))
+    for r, pin in zip(rows, PLANAR):
+        assert (r["sweep_deg"], r["tilt_deg"]) == pin[:2]
+        got = (r["rpm"], r["draught_N"], r["vertical_N"], r["side_N"], r["predicted_rpm"])
+        for g, p in zip(got, pin[2:]):
+            assert _close(g, p, r["P_N"]), (pin[:2], got, pin[2:])
+
+
+def test_stated_effects_verdicts_of_paper_mode(curved_rows):
+    """The verdicts of a2642c1, except the one that compared round-off: the side force at sweep 90 deg
+    is zero by symmetry at both tilts, so its tilt effect is not comparable (it said "agrees")."""
+    effects = {e["effect"]: e for e in stated_effects(curved_rows)}
+    expected = {
+        "tilt 0->20 deg lowers draught at sweep 6 deg": ("agrees", 19.0772155356),
+        "tilt 0->20 deg lowers draught at sweep 90 deg": ("agrees", 33.1202883860),
+        "tilt 0->20 deg lowers vertical at sweep 6 deg": ("disagrees", 98.2522095641),
+        "tilt 0->20 deg lowers vertical at sweep 90 deg": ("agrees", 77.3712238531),
+        "tilt 0->20 deg lowers side at sweep 6 deg": ("disagrees", 38.3054584930),
+    }
+    for name, (verdict, value) in expected.items():
+        assert effects[name]["verdict"] == verdict, name
+        assert effects[name]["model_value"] == pytest.approx(value, rel=REL)
+    side90 = effects["tilt 0->20 deg lowers side at sweep 90 deg"]
+    assert side90["verdict"] == "not comparable"
+    assert side90["agrees"] is False
+    assert "noise floor" in side90["reason"]
