@@ -8,5 +8,6 @@ part of the disc's chord (Khosravani et al. 2023, section 2.2; spec ``analytical
 from discforce.analytical.inputs import Operation, Options, Soil
 from discforce.analytical.model import Prediction, predict
 from discforce.analytical.presets import soil_preset
+from discforce.analytical.vectorised import Predictions, predict_many
 
-__all__ = ["Operation", "Options", "Prediction", "Soil", "predict", "soil_preset"]
+__all__ = ["Operation", "Options", "Prediction", "Predictions", "Soil", "predict", "predict_many", "soil_preset"]

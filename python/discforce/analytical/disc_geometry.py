@@ -107,3 +107,65 @@ def active_length(section: DiscSection, sweep: float, *, ratio: float | None = N
         shadow = min(0.5 * L, rupture_ratio_m * section.depth / math.tan(sweep))
         return L - shadow, "shadow rule from m"
     return 0.5 * (1.0 + math.sin(sweep)) * L, "sine rule"
+
+
+# ---------------------------------------------------------------------------------------------
+# The same geometry for arrays of settings (the vectorised model), shape (S,)
+# ---------------------------------------------------------------------------------------------
+
+def frames(sweep, tilt) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, n, u), each (S, 3), for arrays of sweep and tilt (radians); see :func:`frame`."""
+    sweep, tilt = np.broadcast_arrays(np.asarray(sweep, float), np.asarray(tilt, float))
+    sb, cb, st, ct = np.sin(sweep), np.cos(sweep), np.sin(tilt), np.cos(tilt)
+    z = np.zeros_like(sb)
+    t = np.stack([cb, -sb, z], axis=-1)
+    n = np.stack([sb * ct, cb * ct, st], axis=-1)
+    u = np.stack([-sb * st, -cb * st, ct], axis=-1)
+    return t, n, u
+
+
+@dataclass(frozen=True)
+class Sections:
+    """Submerged segments of arrays of settings: radius r, depth d, tilt alpha_t (S,)."""
+
+    radius: np.ndarray
+    depth: np.ndarray
+    tilt: np.ndarray
+
+    @property
+    def in_plane_depth(self):
+        return self.depth / np.cos(self.tilt)
+
+    @property
+    def centre_height(self):
+        """c = r - h."""
+        return self.radius - self.in_plane_depth
+
+    @property
+    def chord(self):
+        h, r = self.in_plane_depth, self.radius
+        return 2.0 * np.sqrt(np.maximum(2.0 * r * h - h * h, 0.0))
+
+    def in_plane_depth_at(self, l):
+        """s(l) for l of shape (S, ...)."""
+        r = self.radius.reshape(self.radius.shape + (1,) * (np.ndim(l) - self.radius.ndim))
+        c = self.centre_height.reshape(r.shape)
+        return np.maximum(np.sqrt(np.maximum(r * r - l * l, 0.0)) - c, 0.0)
+
+    def depth_at(self, l):
+        ct = np.cos(self.tilt).reshape(self.tilt.shape + (1,) * (np.ndim(l) - self.tilt.ndim))
+        return self.in_plane_depth_at(l) * ct
+
+    def area_between(self, l0, l1):
+        """In-plane segment area between chord positions l0 <= l1 (closed form, arrays)."""
+        l0, l1 = np.broadcast_arrays(np.asarray(l0, float), np.asarray(l1, float))
+        shape = self.radius.shape + (1,) * (l0.ndim - self.radius.ndim)
+        r, c = self.radius.reshape(shape), self.centre_height.reshape(shape)
+        half = 0.5 * self.chord.reshape(shape)
+        l0 = np.clip(l0, -half, half)
+        l1 = np.clip(l1, -half, half)
+
+        def primitive(x):
+            return 0.5 * (x * np.sqrt(np.maximum(r * r - x * x, 0.0)) + r * r * np.arcsin(np.clip(x / r, -1, 1))) - c * x
+
+        return primitive(l1) - primitive(l0)

@@ -55,6 +55,7 @@ class Prediction:
     factors: dict
     active_rule: str
     inputs: dict = field(default_factory=dict)
+    terms: dict = field(default_factory=dict)  # full mode: D, V, S of each term (face, edge, back_face)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -164,6 +165,8 @@ def predict(operation: Operation | None = None, soil: Soil | None = None, disc: 
     disc = disc or Disc()
     options = options or Options()
     _check(operation, disc)
+    if options.mode == "full":
+        return _predict_full(operation, soil, disc, options)
     s = _setup(operation, soil, disc, options)
     V, r = operation.speed, disc.radius
     if operation.rpm is not None:
@@ -194,4 +197,30 @@ def predict(operation: Operation | None = None, soil: Soil | None = None, disc: 
         active_rule=s.active_rule,
         inputs={"operation": operation.model_dump(), "soil": soil.model_dump(), "disc": disc.model_dump(),
                 "options": options.model_dump(), "units": "SI (m, m/s, Pa, kg/m^3, rad, rpm)"},
+    )
+
+
+def _predict_full(operation: Operation, soil: Soil, disc: Disc, options: Options) -> Prediction:
+    """Full mode for one setting: :func:`vectorised.predict_many` on an array of one."""
+    from discforce.analytical.vectorised import predict_many
+
+    p = predict_many(operation.sweep_deg, operation.tilt_deg, operation.depth, operation.speed,
+                     rpm=operation.rpm, speed_ratio=operation.speed_ratio,
+                     predict_rotation=operation.predict_rotation, soil=soil, disc=disc, options=options)
+    F = np.array([-p.draught_N[0], -p.side_N[0], p.vertical_N[0]])
+    t, n, u = frame(operation.sweep, operation.tilt)
+    normal = -float(F @ n)
+    return Prediction(
+        draught_N=float(p.draught_N[0]), vertical_N=float(p.vertical_N[0]), side_N=float(p.side_N[0]),
+        resultant_N=float(np.linalg.norm(F)), rpm=float(p.rpm[0]), rpm_source=p.rpm_source[0],
+        chord_m=float(p.chord_m[0]), active_length_m=float(p.active_length_m[0]), b_z_m=float(p.b_z_m[0]),
+        a_x_m=float(p.a_x_m[0]), delta_x_deg=math.degrees(math.atan2(abs(float(F @ t)), normal)),
+        delta_z_deg=math.degrees(math.atan2(float(F @ u), normal)), P_N=float(p.P_N[0]),
+        torque_Nm=float(p.torque_Nm[0]),
+        factors={k: float(v[0]) for k, v in p.factors.items()} | {"method": options.factors},
+        active_rule=p.active_rule,
+        inputs={"operation": operation.model_dump(), "soil": soil.model_dump(), "disc": disc.model_dump(),
+                "options": options.model_dump(), "units": "SI (m, m/s, Pa, kg/m^3, rad, rpm)"},
+        terms={k: {"draught_N": float(-v[0, 0]), "vertical_N": float(v[0, 2]), "side_N": float(-v[0, 1])}
+               for k, v in p.terms.items()},
     )

@@ -1,0 +1,151 @@
+"""Full mode: the paper's wide-blade face plus the physics it leaves out, for arrays of settings.
+
+Terms (each in its own module, each from soil mechanics with its source, none fitted to the paper's
+measurements or stated effects):
+
+1. **Face** (:mod:`face_reaction`): the paper's elementary blades (eq. 3) over the active part, with
+   friction and adhesion along the exact slip of soil over the face at every point (:mod:`slip`) rather
+   than one direction from the point of action. Continuous across sweep 90 deg.
+2. **Active part** (:mod:`active_part`): by default the slip rule, the chord over which soil slides up
+   the face, from the disc's motion; the paper's sine rule and the measured rules remain options.
+3. **Edge** (:mod:`edge_bevel`): the back bevel of the rim, where it advances into the furrow wall, at
+   Rankine-Bell passive pressure, with friction and adhesion.
+4. **Back face** (:mod:`furrow_wall`): at-rest pressure where the back face still touches the wall the
+   bevel pushed aside.
+5. **Heap** (:mod:`accumulation`): the soil heaped ahead of the face (transport along the face, angle
+   of repose, spill at the chord's ends) as a surcharge on each element's failure zone.
+6. **Rotation**: the spin at which the torque of all of these about the axle balances the hub
+   bearing's friction (:mod:`bearing`), or a given rpm.
+
+Reported forces are the soil's reaction on the disc, D = -F.x, V = F.z, S = -F.y (spec section 4).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from discforce.analytical.accumulation import heap_surcharge
+from discforce.analytical.active_part import active_interval
+from discforce.analytical.bearing import bearing_moment
+from discforce.analytical.disc_geometry import Sections, frames
+from discforce.analytical.edge_bevel import bevel_geometry, bevel_reaction
+from discforce.analytical.face_reaction import face_reaction
+from discforce.analytical.furrow_wall import back_face_reaction
+from discforce.analytical.slip import wedge_slide
+from discforce.io.config import G
+
+TERMS = ("face", "edge", "back_face")
+
+
+@dataclass
+class FullSetup:
+    """Everything of a set of settings that does not depend on the spin (arrays of shape (S,))."""
+
+    sec: Sections
+    frame: tuple
+    sweep: np.ndarray
+    speed: np.ndarray
+    soil: dict
+    A1: np.ndarray
+    A_uniform0: np.ndarray  # A_2 + A_3 + q N_q without the heap
+    N_q: np.ndarray
+    A5: np.ndarray
+    m: np.ndarray
+    k: np.ndarray
+    rule: str
+    options: object
+    t_b: float
+    theta_b: float
+    bevel_width: float
+
+
+def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> FullSetup:
+    """soil: dict of (S,) arrays gamma, c, c_a, phi, delta, q, repose; fac: :class:`FactorArrays`."""
+    sec = Sections(np.asarray(radius, float) + 0 * sweep, depth, tilt)
+    frame = frames(sweep, tilt)
+    Vn = speed * np.sin(sweep) if options.inertia_speed == "normal" else speed
+    A1 = soil["gamma"] * fac.N_gamma
+    A_u0 = soil["c"] * fac.N_c + soil["c_a"] * fac.N_ca + soil["q"] * fac.N_q
+    A5 = soil["gamma"] * Vn**2 / G * fac.N_a
+    k = wedge_slide(speed, sweep, tilt, fac.rupture_angle)
+    t_b, theta_b = bevel_geometry(options.bevel_side, disc.thickness, disc.bevel)
+    b = t_b / math.tan(theta_b) if theta_b > 0 else 0.0
+    return FullSetup(sec, frame, sweep, speed, soil, A1, A_u0, fac.N_q, A5, fac.m, k, rule, options, t_b, theta_b, b)
+
+
+def evaluate(s: FullSetup, omega) -> dict:
+    """Forces (S, 3) by term and in all, and the soil's torque about the axle (S,), at spin omega (S,)."""
+    o = s.options
+    omega = np.asarray(omega, float) + 0 * s.sweep
+    l0, l1 = active_interval(s.rule, s.sec, s.sweep, s.k, omega, o)
+
+    def uniform(l):
+        A = s.A_uniform0[:, None] + 0.0 * l
+        if o.heap:
+            q = heap_surcharge(s.sec, l, l1, s.sweep, s.soil["gamma"], s.soil["repose"], s.m)
+            A = A + q * s.N_q[:, None]
+        return A
+
+    face = face_reaction(s.sec, l0, l1, s.A1, uniform, s.A5, s.soil["delta"], s.soil["c_a"], s.frame, s.k,
+                         s.speed, s.sweep, omega, exact=o.exact_slip, shear_K=o.shear_deformation)
+    terms = {"face": face}
+    S = len(s.sweep)
+    zero = {"F": np.zeros((S, 3)), "torque": np.zeros(S)}
+    terms["edge"] = bevel_reaction(s.sec, s.frame, s.speed, s.sweep, omega, s.soil, s.t_b, s.theta_b) if o.edge else zero
+    terms["back_face"] = (back_face_reaction(s.sec, s.frame, s.speed, s.sweep, omega, s.soil, s.t_b, s.bevel_width)
+                          if o.back_face else zero)
+    F = sum(terms[k]["F"] for k in TERMS)
+    torque = sum(terms[k]["torque"] for k in TERMS)
+    return {"F": F, "torque": torque, "terms": terms, "l0": l0, "l1": l1, "P": face["P"], "b_z": face["b_z"],
+            "a_x": face["a_x"], "area": face["area"]}
+
+
+def bearing(s: FullSetup, out: dict) -> np.ndarray:
+    o = s.options
+    return bearing_moment(out["F"], o.bearing_friction, o.bearing_diameter, o.bearing_torque)
+
+
+def solve_spin(s: FullSetup, iterations: int = 60) -> np.ndarray:
+    """Omega (S,) where the soil's torque about the axle balances the bearing's friction.
+
+    drive(Omega) = soil torque - sign(Omega) M_bearing; a disc whose torque at rest does not exceed the
+    bearing's friction stays at rest (and at sweep 90 deg the torque at rest is zero by symmetry).
+    Bracketed, then regula falsi with the Illinois modification, all settings at once.
+    """
+    r = s.sec.radius
+    V = s.speed
+    at_rest = evaluate(s, np.zeros_like(V))
+    T0 = at_rest["torque"]
+    M0 = bearing(s, at_rest)
+    scale = 1e-9 * np.maximum(np.linalg.norm(at_rest["F"], axis=1), 1.0) * r
+    sign = np.where(T0 > M0 + scale, 1.0, np.where(T0 < -(M0 + scale), -1.0, 0.0))
+    moving = sign != 0
+
+    def g(om):
+        out = evaluate(s, om)
+        return out["torque"] - np.sign(om) * bearing(s, out)
+
+    a = np.zeros_like(V)
+    fa = T0 - sign * M0
+    b = sign * 2.0 * V / r
+    fb = g(b)
+    for _ in range(20):  # widen until the torque changes sign
+        grow = moving & (fa * fb > 0)
+        if not grow.any():
+            break
+        b = np.where(grow, 2.0 * b, b)
+        fb = np.where(grow, g(b), fb)
+    ok = moving & (fa * fb <= 0)
+    for _ in range(iterations):
+        denom = np.where(fb != fa, fb - fa, 1.0)
+        c = np.where(ok, b - fb * (b - a) / denom, 0.0)
+        fc = np.where(ok, g(c), 0.0)
+        flip = fc * fb < 0
+        a, fa = np.where(flip, b, a), np.where(flip, fb, 0.5 * fa)  # Illinois: halve a kept end
+        b, fb = np.where(ok, c, b), np.where(ok, fc, fb)
+        if np.all(~ok | (np.abs(b - a) <= 1e-9 * np.abs(b)) | (fb == 0)):
+            break
+    return np.where(ok, b, 0.0)
