@@ -9,8 +9,9 @@ ch. 2) use Janosi and Hanamoto's law
 
     tau = tau_max (1 - exp(-j / K)),        tau_max = c_a + sigma tan(delta),
 
-with K the shear deformation modulus, of the order of 10 mm for sandy soils (choice: K = 10 mm; an
-option, not fitted to anything here).
+with K the shear deformation modulus, of the order of 10 mm for sandy soils. It is an option
+(``Options.shear_deformation``), off by default: the wide-blade theory's factors assume friction at full
+strength, and no value of K for the paper's soil is known.
 
 Slip displacement. The soil in contact with the face entered the contact at its boundary (the rim,
 where the failure surface starts, the soil surface, or the ends of the active part) and has since
