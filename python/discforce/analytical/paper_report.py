@@ -13,9 +13,11 @@ import json
 import math
 from pathlib import Path
 
-from discforce.analytical.inputs import Operation, Options
-from discforce.analytical.model import predict
+import numpy as np
+
+from discforce.analytical.inputs import Options, Soil
 from discforce.analytical.presets import soil_preset
+from discforce.analytical.vectorised import predict_many
 from discforce.data import paper_facts, table4_rpm
 
 COMPONENTS = ("draught", "vertical", "side")
@@ -28,6 +30,9 @@ AGREE_PP = 10.0
 # is compared only where the force at both tilts is above the floor; otherwise its verdict is
 # "not comparable", with the reason.
 NOISE_FLOOR_N = 5.0
+# The free rpm's change with tilt "agrees" with Table 4's when it falls too and within this many
+# percentage points (a reading aid; Table 4's own scatter is not given).
+RPM_AGREE_PP = 5.0
 
 
 def paper_settings() -> list[tuple[float, float]]:
@@ -35,21 +40,31 @@ def paper_settings() -> list[tuple[float, float]]:
     return [(s, t) for t in f["tilts_deg"] for s in f["sweeps_deg"]]
 
 
-def run_settings(options: Options, soil_name: str = "sandy-loam-ttt") -> list[dict]:
-    soil = soil_preset(soil_name)
+def _soil(soil) -> Soil:
+    return soil if isinstance(soil, Soil) else soil_preset(soil)
+
+
+def run_settings(options: Options, soil_name="sandy-loam-ttt") -> list[dict]:
+    """The eight settings at Table 4's rpm and at the rpm of the model's own torque balance."""
+    soil = _soil(soil_name)
+    b, t = (np.array(x) for x in zip(*paper_settings()))
+    p = predict_many(b, t, soil=soil, options=options)
+    free = predict_many(b, t, predict_rotation=True, soil=soil, options=options)
     rows = []
-    for sweep, tilt in paper_settings():
-        p = predict(Operation(sweep=sweep, tilt=tilt), soil, None, options)
-        free = predict(Operation(sweep=sweep, tilt=tilt, predict_rotation=True), soil, None, options)
-        rows.append({
-            "sweep_deg": sweep, "tilt_deg": tilt, "rpm": p.rpm, "rpm_source": p.rpm_source,
-            "draught_N": p.draught_N, "vertical_N": p.vertical_N, "side_N": p.side_N,
-            "resultant_N": p.resultant_N, "P_N": p.P_N, "chord_m": p.chord_m,
-            "active_length_m": p.active_length_m, "b_z_m": p.b_z_m, "a_x_m": p.a_x_m,
-            "delta_x_deg": p.delta_x_deg, "delta_z_deg": p.delta_z_deg, "predicted_rpm": free.rpm,
-            "predicted_draught_N": free.draught_N, "predicted_vertical_N": free.vertical_N,
-            "predicted_side_N": free.side_N,
-        })
+    for i, (sweep, tilt) in enumerate(paper_settings()):
+        F = np.array([-p.draught_N[i], -p.side_N[i], p.vertical_N[i]])
+        row = {
+            "sweep_deg": sweep, "tilt_deg": tilt, "rpm": float(p.rpm[i]), "rpm_source": p.rpm_source[i],
+            "draught_N": float(p.draught_N[i]), "vertical_N": float(p.vertical_N[i]), "side_N": float(p.side_N[i]),
+            "resultant_N": float(np.linalg.norm(F)), "P_N": float(p.P_N[i]), "chord_m": float(p.chord_m[i]),
+            "active_length_m": float(p.active_length_m[i]), "b_z_m": float(p.b_z_m[i]), "a_x_m": float(p.a_x_m[i]),
+            "predicted_rpm": float(free.rpm[i]), "predicted_draught_N": float(free.draught_N[i]),
+            "predicted_vertical_N": float(free.vertical_N[i]), "predicted_side_N": float(free.side_N[i]),
+        }
+        for name, Ft in p.terms.items():
+            row[f"{name}_draught_N"], row[f"{name}_vertical_N"], row[f"{name}_side_N"] = (
+                float(-Ft[i, 0]), float(Ft[i, 2]), float(-Ft[i, 1]))
+        rows.append(row)
     return rows
 
 
@@ -109,36 +124,131 @@ def rpm_comparison(rows: list[dict]) -> list[dict]:
     return out
 
 
-def plot_forces(rows: list[dict], path: Path, extra: dict[str, list[dict]] | None = None) -> None:
-    """Draught, vertical and side force against sweep for both tilts (the paper's Figures 10-11)."""
+def rpm_trend(rows: list[dict]) -> list[dict]:
+    """Table 4's rpm falls with tilt at every sweep; the model's free rpm beside it."""
+    out = []
+    for sweep in sorted({r["sweep_deg"] for r in rows if r["sweep_deg"] < 90}):
+        r0 = next(r for r in rows if r["sweep_deg"] == sweep and r["tilt_deg"] == 0.0)
+        r20 = next(r for r in rows if r["sweep_deg"] == sweep and r["tilt_deg"] == 20.0)
+        m0, m20 = table4_rpm(sweep, 0.0), table4_rpm(sweep, 20.0)
+        stated = 100.0 * (m20 - m0) / m0
+        model = 100.0 * (r20["predicted_rpm"] - r0["predicted_rpm"]) / r0["predicted_rpm"]
+        out.append({"effect": f"tilt 0->20 deg changes the free rpm at sweep {sweep:g} deg", "stated": f"{stated:+.1f} %",
+                    "model": f"{model:+.1f} %", "stated_value": stated, "model_value": model,
+                    "verdict": "agrees" if model < 0 and abs(model - stated) <= RPM_AGREE_PP else "disagrees",
+                    "reason": f"falls, within {RPM_AGREE_PP:g} percentage points of Table 4's change",
+                    "source": "Table 4"})
+    return out
+
+
+def curves(options: Options, soil="sandy-loam-ttt", n: int = 90, soil_arrays=None) -> dict:
+    """Forces over sweep 1-90 deg for tilts 0 and 20 deg: at Table 4's rpm interpolated linearly in
+    sweep between the paper's sweeps (so the curve passes through its settings; choice), and at the
+    model's free rpm. {tilt: {"sweep_deg", "draught_N", ..., "free_draught_N", ...}}."""
+    sweeps = np.linspace(1.0, 90.0, n)
+    t4 = paper_facts()["table4"]
+    out = {}
+    for tilt, key in ((0.0, "rpm_tilt0"), (20.0, "rpm_tilt20")):
+        rpm = np.interp(sweeps, t4["sweep_deg"], t4[key])
+        p = predict_many(sweeps, tilt, rpm=rpm, soil=_soil(soil), options=options)
+        f = predict_many(sweeps, tilt, predict_rotation=True, soil=_soil(soil), options=options)
+        out[tilt] = {"sweep_deg": sweeps, "rpm": rpm, "free_rpm": f.rpm}
+        for c in COMPONENTS:
+            out[tilt][f"{c}_N"] = getattr(p, f"{c}_N")
+            out[tilt][f"free_{c}_N"] = getattr(f, f"{c}_N")
+    return out
+
+
+def curve_bands(options: Options, ranges, n: int = 46) -> dict:
+    """5-95 % bands and medians of the Table 4 curves over the soil samples of ``ranges``."""
+    from discforce.analytical.uncertainty import predict_bands
+
+    sweeps = np.linspace(1.0, 90.0, n)
+    t4 = paper_facts()["table4"]
+    out = {}
+    for tilt, key in ((0.0, "rpm_tilt0"), (20.0, "rpm_tilt20")):
+        rpm = np.interp(sweeps, t4["sweep_deg"], t4[key])
+        b = predict_bands(ranges, sweeps, tilt, rpm=rpm, options=options)
+        out[tilt] = {"sweep_deg": sweeps} | {f"{c}_N": b[f"{c}_N"] for c in COMPONENTS}
+        out["samples"] = b["samples"]
+    return out
+
+
+def plot_forces(rows: list[dict], path: Path, curve: dict | None = None, bands: dict | None = None,
+                title: str = "") -> None:
+    """Draught, vertical and side force against sweep for both tilts (the paper's Figures 10-11):
+    continuous curves of the model, the paper's eight settings marked, and the soil's 5-95 % band."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), sharex=True)
-    series = {"analytical": rows} | (extra or {})
-    styles = {0.0: "-", 20.0: "--"}
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.9), sharex=True)
+    colours = {0.0: "tab:blue", 20.0: "tab:orange"}
     for ax, comp in zip(axes, COMPONENTS):
-        for name, rs in series.items():
-            for tilt in (0.0, 20.0):
-                pts = sorted((r["sweep_deg"], r[f"{comp}_N"]) for r in rs if abs(r["tilt_deg"] - tilt) < 1e-9)
-                if pts:
-                    ax.plot(*zip(*pts), styles[tilt], marker="o", label=f"{name}, tilt {tilt:g} deg")
+        for tilt in (0.0, 20.0):
+            col = colours[tilt]
+            if bands:
+                bd = bands[tilt]
+                ax.fill_between(bd["sweep_deg"], bd[f"{comp}_N"][0], bd[f"{comp}_N"][2], color=col, alpha=0.2,
+                                lw=0, label=f"5-95 % over soil, tilt {tilt:g} deg")
+            if curve:
+                cv = curve[tilt]
+                ax.plot(cv["sweep_deg"], cv[f"{comp}_N"], "-", color=col, label=f"Table 4 rpm, tilt {tilt:g} deg")
+                ax.plot(cv["sweep_deg"], cv[f"free_{comp}_N"], ":", color=col, label=f"free rpm, tilt {tilt:g} deg")
+            pts = sorted((r["sweep_deg"], r[f"{comp}_N"]) for r in rows if abs(r["tilt_deg"] - tilt) < 1e-9)
+            ax.plot(*zip(*pts), "o", color=col, mec="k", label=f"paper's settings, tilt {tilt:g} deg")
         ax.set_title(f"{comp} force")
         ax.set_xlabel("sweep angle (deg)")
         ax.set_ylabel("force (N)")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle("Forces on the disc against sweep (67 mm, 2 km/h, Table 4 rpm)")
+    axes[0].legend(fontsize=6.5)
+    fig.suptitle(title or "Forces on the disc against sweep (67 mm, 2 km/h)")
     # fixed margins rather than tight_layout, which renders the figure once more (cold-start time)
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.13, top=0.84, wspace=0.3)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def write_report(out: Path, options: Options, soil_name: str = "sandy-loam-ttt") -> dict:
-    """Write analytical.csv, summary.json and forces_vs_sweep.png into ``out``; return the summary."""
+def effect_attribution(soil="sandy-loam-ttt") -> list[dict]:
+    """Every stated effect for paper mode and full mode, and which full-mode term moved it: the change
+    of the model's value when that one term is switched back to the paper's (leave one out)."""
+    full = Options(mode="full")
+    variants = {
+        "exact slip": full.replace(exact_slip=False),
+        "slip rule": full.replace(active_rule="sine"),
+        "edge": full.replace(edge=False),
+        "back face": full.replace(back_face=False),
+        "heap": full.replace(heap=False),
+    }
+
+    def effects(opts):
+        rows = run_settings(opts, soil)
+        return {e["effect"]: e for e in stated_effects(rows) + rpm_trend(rows)}
+
+    paper, whole = effects(Options()), effects(full)
+    without = {k: effects(o) for k, o in variants.items()}
+    out = []
+    for name, e in whole.items():
+        moved = {}
+        for k, ev in without.items():
+            a, b = e["model_value"], ev[name]["model_value"]
+            moved[k] = (a - b) if (isinstance(a, float) and isinstance(b, float)) else math.nan
+        finite = {k: v for k, v in moved.items() if math.isfinite(v)}
+        top = max(finite, key=lambda k: abs(finite[k])) if finite else "-"
+        if top != "-" and abs(finite[top]) < 0.05:  # no term moves it by 0.05 (pp or deg)
+            top = "none"
+        out.append({"effect": name, "stated": e["stated"], "paper": paper[name]["model"],
+                    "paper_verdict": paper[name]["verdict"], "full": e["model"], "full_verdict": e["verdict"],
+                    "moved_by": moved, "largest": top})
+    return out
+
+
+def write_report(out: Path, options: Options, soil_name="sandy-loam-ttt", ranges=None) -> dict:
+    """Write analytical.csv, summary.json and forces_vs_sweep.png into ``out``; return the summary.
+
+    ranges: a :class:`uncertainty.SoilRanges`: adds the 5-95 % band over the soil samples at each
+    setting (summary "bands") and in the figure."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = run_settings(options, soil_name)
@@ -148,9 +258,23 @@ def write_report(out: Path, options: Options, soil_name: str = "sandy-loam-ttt")
         w.writerows(rows)
     summary = {
         "source": paper_facts()["source"]["citation"],
-        "options": options.model_dump(), "soil": soil_name, "rows": rows,
-        "stated_effects": stated_effects(rows), "rpm_comparison": rpm_comparison(rows),
+        "options": options.model_dump(), "soil": soil_name if isinstance(soil_name, str) else "custom",
+        "rows": rows, "stated_effects": stated_effects(rows), "rpm_comparison": rpm_comparison(rows),
+        "rpm_trend": rpm_trend(rows), "noise_floor_N": NOISE_FLOOR_N,
     }
+    bands = None
+    if ranges is not None:
+        from discforce.analytical.uncertainty import predict_bands
+
+        b, t = (np.array(x) for x in zip(*paper_settings()))
+        at = predict_bands(ranges, b, t, options=options, rpm=np.array([r["rpm"] for r in rows]))
+        summary["bands"] = {"quantiles_pct": [5, 50, 95], "samples": at["samples"], "seed": ranges.seed,
+                            "ranges": {m.name: {"kind": m.kind, "bounds_SI": m.bounds} for m in ranges.marginals},
+                            "settings": [{"sweep_deg": float(b[i]), "tilt_deg": float(t[i])} |
+                                         {k: [float(x) for x in at[k][:, i]] for k in
+                                          ("draught_N", "vertical_N", "side_N")} for i in range(len(b))]}
+        bands = curve_bands(options, ranges)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    plot_forces(rows, out / "forces_vs_sweep.png")
+    plot_forces(rows, out / "forces_vs_sweep.png", curve=curves(options, soil_name), bands=bands,
+                title=f"Forces on the disc against sweep (67 mm, 2 km/h; {options.mode} mode, {options.factors} factors)")
     return summary
