@@ -18,8 +18,8 @@ import pytest
 import typer
 
 from discforce.calibrate.repose_search import config_fingerprint, set_params
-from discforce.dem.config import load_scenario, psd_mean_volume
-from discforce.dem.repose import (
+from discforce.config.dem import load_scenario, psd_mean_volume
+from discforce.dem.scenarios.repose import (
     PACKED_SOLID_FRACTION,
     QUICK,
     equal_sphere_time_step,
@@ -49,13 +49,13 @@ def test_quick_preset_matches_example_file():
     # the documented scaling: Y and both xi by the same factor, so 2 pi xi / (5 Y) is kept
     default = load_scenario(EXAMPLES / "paper.toml").contact
     ratio = cfg.contact.soil.yield_strength / default.soil.yield_strength
-    assert math.isclose(cfg.contact.soil_soil.energy_density / default.soil_soil.energy_density, ratio)
-    assert math.isclose(cfg.contact.soil_steel.energy_density / default.soil_steel.energy_density, ratio)
+    assert math.isclose(cfg.contact.soil_soil.cohesion_energy_density / default.soil_soil.cohesion_energy_density, ratio)
+    assert math.isclose(cfg.contact.soil_steel.cohesion_energy_density / default.soil_steel.cohesion_energy_density, ratio)
     assert QUICK["kind"] == "repose"
 
 
 def test_time_step_formula_matches_engine():
-    from discforce.dem.repose import build_rig
+    from discforce.dem.scenarios.repose import build_rig
 
     cfg = quick_config(**TINY)
     rig = build_rig(cfg, 1)
@@ -95,25 +95,25 @@ def test_table_psd_fill_draws_both_sizes():
 
 @pytest.fixture
 def dem_cli(monkeypatch):
-    """Run `discforce dem ...` in-process: the real sub-app when discforce.dem.commands exists, else a
+    """Run `discforce dem ...` in-process: the real sub-app when discforce.cli.dem exists, else a
     stand-in `dem_app` (removed afterwards) so that the repose commands can be tested on their own."""
     try:
-        import discforce.dem.commands  # noqa: F401  (imports the repose commands at its end)
+        import discforce.cli.dem  # noqa: F401  (imports the repose commands at its end)
     except ModuleNotFoundError as exc:
-        if exc.name != "discforce.dem.commands":
+        if exc.name != "discforce.cli.dem":
             raise
     else:
-        import discforce.dem.repose_commands  # noqa: F401
+        import discforce.cli.repose  # noqa: F401
         from discforce.cli import main
 
         yield lambda args: main(["dem", *args])
         return
 
-    saved = sys.modules.pop("discforce.dem.repose_commands", None)
-    fake = types.ModuleType("discforce.dem.commands")
+    saved = sys.modules.pop("discforce.cli.repose", None)
+    fake = types.ModuleType("discforce.cli.dem")
     fake.dem_app = typer.Typer(no_args_is_help=True)
-    monkeypatch.setitem(sys.modules, "discforce.dem.commands", fake)
-    import discforce.dem.repose_commands  # noqa: F401  (registers on the stand-in)
+    monkeypatch.setitem(sys.modules, "discforce.cli.dem", fake)
+    import discforce.cli.repose  # noqa: F401  (registers on the stand-in)
 
     app = typer.Typer()
     app.add_typer(fake.dem_app, name="dem")
@@ -129,9 +129,9 @@ def dem_cli(monkeypatch):
         return 0
 
     yield run
-    sys.modules.pop("discforce.dem.repose_commands", None)
+    sys.modules.pop("discforce.cli.repose", None)
     if saved is not None:
-        sys.modules["discforce.dem.repose_commands"] = saved
+        sys.modules["discforce.cli.repose"] = saved
 
 
 def test_calibrate_command_bad_parameter_is_one_line(dem_cli, capsys, tmp_path):
@@ -185,8 +185,8 @@ def test_heap_forms_steeper_with_rolling_friction_and_is_deterministic(dem_cli, 
     conf = tmp_path / "tiny.toml"
     conf.write_text('kind = "repose"\npsd = { kind = "mono", radius = "8 mm" }\nfill_solid_fraction = 0.48\n'
                     'n_fills = 1\nfill_height = "200 mm"\nsettle_time_max = "0.5 s"\nheap_time_max = "1.5 s"\n'
-                    "[contact.soil]\nyield_strength = 1e5\n[contact.soil_soil]\nenergy_density = 90.0\n"
-                    "[contact.soil_steel]\nenergy_density = 37.0\n")
+                    "[contact.soil]\nyield_strength = 1e5\n[contact.soil_soil]\ncohesion_energy_density = 90.0\n"
+                    "[contact.soil_steel]\ncohesion_energy_density = 37.0\n")
     assert load_scenario(conf) == quick_config(**TINY)
     code = dem_cli(["repose", "--config", str(conf), "--mu-r", "0.1", "--threads", "1", "--json"])
     d = json.loads(capsys.readouterr().out)

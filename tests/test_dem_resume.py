@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from discforce.dem.disc_run import start_run
+from discforce.dem.scenarios.disc_run import start_run
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "examples" / "tiny.toml"
@@ -86,7 +86,7 @@ def test_interrupted_and_killed_run_resumes_bitwise(tmp_path):
 def test_resume_of_a_folder_that_is_not_a_run(tmp_path, capsys):
     from discforce.cli import main
 
-    assert main(["dem", "resume", str(tmp_path)]) == 1
+    assert main(["dem", "resume", str(tmp_path)]) == 2  # a user mistake (README: exit 2)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not a run folder" in err[0]
 
@@ -108,7 +108,7 @@ def _tiny_bed_toml() -> str:
 
 @pytest.mark.slow
 def test_interrupted_bed_resumes_bitwise(tmp_path):
-    from discforce.dem.bed import start_bed
+    from discforce.dem.scenarios.bed import start_bed
 
     cfg = tmp_path / "bed.toml"
     cfg.write_text(_tiny_bed_toml())

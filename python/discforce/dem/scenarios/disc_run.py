@@ -21,7 +21,7 @@ rolling direction: a positive spin about n moves the lowest point of the rim by
 omega n x (-r v) = -omega r t, backward (t_x = cos beta > 0), as rolling forward does (checked in
 tests/test_dem_run.py by following a point of the rim). **Free**: the engine's free axle,
 I_axle d(omega)/dt = M_axle - M_bearing with M_bearing = bearing_torque + bearing_coefficient |F|
-(:class:`~discforce.dem.config.FreeRotation`), starting at ``initial_rpm``.
+(:class:`~discforce.config.dem.FreeRotation`), starting at ``initial_rpm``.
 
 Records
 -------
@@ -33,7 +33,7 @@ surface go to ``snapshots/`` (.vtp, series ``run.pvd``: part 0 particles, part 1
 
 Summary (``summary.json``)
 --------------------------
-The steady-state window (:func:`~discforce.dem.steady_state.steady_state`) over the part of the record
+The steady-state window (:func:`~discforce.dem.post.steady_state.steady_state`) over the part of the record
 where the footprint is inside the bed with the criteria's margin: the common window of draught,
 vertical and side force (and of the rpm of a free disc), if it is at least ``steady.min_fraction`` of
 the engaged record long; else the draught's own window (``window_source`` says which; each column's
@@ -52,14 +52,13 @@ from __future__ import annotations
 
 import json
 import math
-import struct
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
-from discforce.dem.bed import (
+from discforce.dem.scenarios.bed import (
     BED_STAGES,
     Bed,
     BedLayout,
@@ -69,18 +68,21 @@ from discforce.dem.bed import (
     save_bed,
     write_bed_json,
 )
-from discforce.dem.config import DiscRunConfig, FreeRotation, scenario_from_dict
+from discforce.config.dem import DiscRunConfig, FreeRotation, scenario_from_dict
 from discforce.dem.engine import STEEL, Shape, World, disc_frame, quat_from_matrix
-from discforce.dem.run_state import RunFolder, RunState, StageRunner, ResumeError, threads_for
-from discforce.dem.steady_state import engaged_mask, steady_state
+from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, threads_for
+from discforce.dem.post.steady_state import engaged_mask, steady_state
+from discforce.dem.post.furrow import furrow_profile, throw_summary
+from discforce.dem.summary import DiscRunSummary, write_summary
+from discforce.io.stl import read_stl
 from discforce.errors import ConfigError
-from discforce.io.config import load_toml
+from discforce.config.schema import load_toml
 from discforce.io.tables import ForceLog, read_forces
 from discforce.io.vtk import PvdSeries, write_particles_vtp, write_surface_vtp
 
 __all__ = [
     "DISC", "SPIN_SIGN", "SUMMARY_KEYS", "RunPlan", "plan_run", "disc_shape", "disc_motion", "place_disc",
-    "matrix_from_quat", "summarize", "Snapshots", "furrow_profile", "throw_summary", "start_run", "resume", "resume_run",
+    "matrix_from_quat", "summarize", "Snapshots", "start_run", "resume_run",
     "load_run_config",
 ]
 
@@ -104,34 +106,10 @@ def matrix_from_quat(q) -> np.ndarray:
 # ---------------------------------------------------------------- the disc
 
 
-def _read_stl(path: str | Path, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (M, 3) and triangles (K, 3) of an STL file (binary or ASCII), shared corners merged."""
-    data = Path(path).read_bytes()
-    tris: np.ndarray
-    if len(data) >= 84 and 84 + 50 * struct.unpack_from("<I", data, 80)[0] == len(data):
-        n = struct.unpack_from("<I", data, 80)[0]
-        rec = np.frombuffer(data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
-                            count=n, offset=84)
-        tris = rec["v"].astype(float)
-    else:
-        words = data.decode("ascii", errors="replace").split()
-        try:
-            vals = [[float(words[k + 1]), float(words[k + 2]), float(words[k + 3])]
-                    for k, wd in enumerate(words) if wd == "vertex"]
-        except (IndexError, ValueError):
-            vals = []
-        if not vals or len(vals) % 3:
-            raise ConfigError("disc_stl", str(path), "not a readable STL file")
-        tris = np.array(vals, dtype=float).reshape(-1, 3, 3)
-    flat = tris.reshape(-1, 3) * scale
-    verts, inverse = np.unique(flat, axis=0, return_inverse=True)
-    return verts, inverse.reshape(-1, 3).astype(np.int64)
-
-
 def disc_shape(cfg: DiscRunConfig) -> Shape:
     """The disc's shape: the analytic bevelled disc, or the STL mesh (disc frame: axle local z)."""
     if cfg.disc_stl is not None:
-        v, t = _read_stl(cfg.disc_stl, 1e-3 if cfg.disc_stl_units == "mm" else 1.0)
+        v, t = read_stl(cfg.disc_stl, 1e-3 if cfg.disc_stl_units == "mm" else 1.0, field="disc_stl")
         return Shape.mesh(v, t)
     return Shape.disc(cfg.disc.diameter, cfg.disc.thickness, cfg.disc.bevel)
 
@@ -258,12 +236,12 @@ class Snapshots:
     def write(self, world: World, k: int, t: float) -> None:
         p = write_particles_vtp(self.folder / f"particles_{k:05d}.vtp", world.positions(), world.radii(),
                                 {"velocity": world.velocities(), "id": world.ids()})
-        self.series.add(t, p, part=0)
+        self.series.add(t, Path(p).name, part=0)  # relative to run.pvd, beside it
         if self.disc_vertices is not None:
             pos, q = world.body_pose(DISC)
             v = np.asarray(pos) + self.disc_vertices @ matrix_from_quat(q).T
             d = write_surface_vtp(self.folder / f"disc_{k:05d}.vtp", v, self.disc_triangles)
-            self.series.add(t, d, part=1)
+            self.series.add(t, Path(d).name, part=1)
 
 
 # ---------------------------------------------------------------- the run stage
@@ -278,7 +256,7 @@ def _disc_row(world: World) -> tuple[np.ndarray, float, float, float]:
     return f, torque, world.body_spin(DISC) * RPM, float(pos[0])
 
 
-def start_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig, plan: RunPlan) -> None:
+def start_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig, plan: RunPlan) -> None:
     """Place the disc, keep the initial particle positions, open the records; state -> stage 'run'."""
     w = runner.world
     place_disc(w, cfg, plan)
@@ -298,7 +276,7 @@ def start_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig, plan:
     runner.next_stage("run", **updates)
 
 
-def continue_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig) -> None:
+def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None:
     """Run (or continue) the 'run' stage to its end."""
     w = runner.world
     data = runner.state.data
@@ -331,43 +309,6 @@ def continue_disc(runner: StageRunner, folder: RunFolder, cfg: DiscRunConfig) ->
 
 
 # ---------------------------------------------------------------- summary
-
-
-def furrow_profile(positions: np.ndarray, radii: np.ndarray, x_line: float, layout: BedLayout) -> tuple[np.ndarray, np.ndarray]:
-    """(y bin centres, surface height) on the line x = x_line (module notes); NaN where a bin is empty."""
-    d = 2.0 * layout.r_max
-    n = max(1, int(layout.width // d))
-    edges = np.linspace(0.0, layout.width, n + 1)
-    p = np.asarray(positions)
-    sel = np.abs(p[:, 0] - x_line) <= d
-    top = p[sel, 2] + np.asarray(radii)[sel]
-    iy = np.clip(np.searchsorted(edges, p[sel, 1], side="right") - 1, 0, n - 1)
-    z = np.full(n, -np.inf)
-    np.maximum.at(z, iy, top)
-    z[~np.isfinite(z)] = np.nan
-    return 0.5 * (edges[:-1] + edges[1:]), z
-
-
-def throw_summary(ids0, pos0, radii0, ids1, pos1, surface: float, layout: BedLayout) -> dict[str, Any]:
-    """Displacement of the surface layer's particles that moved more than one mean diameter."""
-    order0, order1 = np.argsort(ids0), np.argsort(ids1)
-    if not np.array_equal(np.asarray(ids0)[order0], np.asarray(ids1)[order1]):
-        raise ValueError("particle ids changed during the run")
-    p0, p1, r0 = np.asarray(pos0)[order0], np.asarray(pos1)[order1], np.asarray(radii0)[order0]
-    threshold = 2.0 * float(r0.mean())
-    surface_layer = p0[:, 2] + r0 >= surface - 2.0 * layout.r_max
-    dp = p1 - p0
-    moved = surface_layer & (np.linalg.norm(dp, axis=1) > threshold)
-    out: dict[str, Any] = {"threshold_m": threshold, "surface_particles": int(surface_layer.sum()),
-                           "moved": int(moved.sum())}
-    if moved.any():
-        dy = dp[moved, 1]
-        out.update(mean_dy_m=float(dy.mean()), max_abs_dy_m=float(np.abs(dy).max()),
-                   mean_abs_dy_m=float(np.abs(dy).mean()), mean_dx_m=float(dp[moved, 0].mean()),
-                   max_rise_m=float(dp[moved, 2].max()))
-    else:
-        out.update(mean_dy_m=0.0, max_abs_dy_m=0.0, mean_abs_dy_m=0.0, mean_dx_m=0.0, max_rise_m=0.0)
-    return out
 
 
 def _stats(y: np.ndarray) -> tuple[float, float]:
@@ -456,20 +397,17 @@ def summarize(folder: RunFolder, cfg: DiscRunConfig | None = None) -> dict[str, 
     s["time_step_s"] = plan.time_step_s
     s["steps"] = plan.n_steps
     s["duration_s"] = float(t[-1]) if t.size else 0.0
-    tmp = folder.summary.with_name("summary.json.tmp")
-    tmp.write_text(json.dumps(s, indent=2) + "\n")
-    tmp.replace(folder.summary)
-    return s
+    summary = DiscRunSummary.model_validate(s)
+    write_summary(summary, folder.summary)
+    return summary.model_dump(mode="json")
 
 
 # ---------------------------------------------------------------- driving a run folder
 
 
-def load_run_config(folder: RunFolder) -> DiscRunConfig:
-    """The run's config: config.toml with run.json's command-line overrides, paths from the original folder."""
-    info = folder.info()
-    data = load_toml(folder.config)
-    overrides = info.get("overrides", {})
+def config_with_overrides(data: dict[str, Any], overrides: Mapping[str, Any], base_dir: str | None) -> DiscRunConfig:
+    """A disc-run config from a TOML table and the command line's overrides (rotation mode, saved bed)."""
+    data = dict(data)
     if overrides.get("rotation"):
         rot = data.get("rotation")
         if not isinstance(rot, dict) or rot.get("mode", "prescribed") != overrides["rotation"]:
@@ -477,10 +415,16 @@ def load_run_config(folder: RunFolder) -> DiscRunConfig:
     if overrides.get("bed"):
         data.pop("bed", None)
         data["bed_file"] = overrides["bed"]
-    cfg = scenario_from_dict(data, base_dir=info.get("base_dir"))
+    cfg = scenario_from_dict(data, base_dir=base_dir)
     if not isinstance(cfg, DiscRunConfig):
         raise ConfigError("kind", getattr(cfg, "kind", None), 'expected "disc-run" (use discforce dem bed for a bed)')
     return cfg
+
+
+def load_run_config(folder: RunFolder) -> DiscRunConfig:
+    """The run's config: config.toml with run.json's command-line overrides, paths from the original folder."""
+    info = folder.info()
+    return config_with_overrides(load_toml(folder.config), info.get("overrides", {}), info.get("base_dir"))
 
 
 def _check_contact(cfg: DiscRunConfig, bed_cfg) -> None:
@@ -504,7 +448,7 @@ def _shapes(folder: RunFolder, cfg: DiscRunConfig):
     return shapes_for
 
 
-def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: StageRunner) -> dict[str, Any]:
+def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner) -> dict[str, Any]:
     """Continue a disc-run folder's stages from wherever its state stands to the summary."""
     while True:
         stage = runner.state.stage
@@ -534,14 +478,14 @@ def _fresh(folder: RunFolder, cfg: DiscRunConfig, show: bool, every: float) -> d
         write_bed_json(bed, folder.bed)
         world = bed.world(threads_for(cfg.threads))
         state = RunState(stage="bed-loaded", step0=int(world.step_count), data={"layout": bed.layout.as_dict()})
-        runner = StageRunner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
+        runner = Runner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
         dt = _run_time_step(world, cfg)
         start_disc(runner, folder, cfg, plan_run(cfg, bed.layout, bed.surface_height, dt))
     else:
         _check_contact(cfg, cfg.bed)
         world, _, state = new_bed_world(cfg.bed)
         world.set_threads(threads_for(cfg.threads))
-        runner = StageRunner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
+        runner = Runner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
     return _drive(folder, cfg, runner)
 
 
@@ -551,37 +495,37 @@ def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None 
     """``discforce dem run``: a disc run in the run folder ``out``; returns the summary.
 
     ``rotation`` ("prescribed" | "free") overrides the config's mode; ``bed`` uses a saved bed instead of
-    the config's inline bed or bed_file. Both are kept in run.json, so a resume applies them again."""
-    from discforce.dem.run_state import checkpoint_interval
+    the config's inline bed or bed_file. Both are kept in run.json, so a resume applies them again.
+    Everything is validated before the folder is touched, so a bad input leaves nothing behind."""
+    from discforce.dem.runner import checkpoint_interval
 
     src = Path(config_file)
     if not src.is_file():
         raise ConfigError("file", str(src), "no such file")
     if rotation not in (None, "prescribed", "free"):
         raise ConfigError("--rotation", rotation, "prescribed or free")
+    if bed is not None:
+        try:
+            Bed.load(bed, need_checkpoint=True)
+        except ConfigError as exc:
+            raise ConfigError("--bed", str(bed), exc.allowed) from None
     folder = RunFolder(out)
     overrides = {"rotation": rotation, "bed": str(Path(bed).resolve()) if bed is not None else None}
-    # validate before creating the folder, so a bad config leaves nothing behind
     data_dir = str(src.resolve().parent)
-    _validate_only(src, overrides, data_dir)
-    folder.create(src, {"kind": "disc-run", "base_dir": data_dir, "overrides": overrides}, overwrite=overwrite)
-    cfg = load_run_config(folder)
+    cfg = config_with_overrides(load_toml(src), overrides, data_dir)
+    if cfg.bed_file is not None:
+        Bed.load(cfg.bed_file)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    return _fresh(folder, cfg, show, every)
-
-
-def _validate_only(src: Path, overrides: Mapping[str, Any], base_dir: str) -> None:
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as tmp:
-        f = RunFolder(tmp)
-        f.create(src, {"kind": "disc-run", "base_dir": base_dir, "overrides": dict(overrides)}, overwrite=True)
-        load_run_config(f)
+    folder.create(src, {"kind": "disc-run", "base_dir": data_dir, "overrides": overrides}, overwrite=overwrite)
+    try:
+        return _fresh(folder, load_run_config(folder), show, every)
+    finally:
+        folder.release()
 
 
 def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: float | None = None) -> dict[str, Any]:
     """Continue a disc-run folder from its last checkpoint (or from the start if it has none)."""
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.dem.runner import checkpoint_interval
 
     cfg = load_run_config(folder)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
@@ -592,17 +536,6 @@ def resume_run(folder: RunFolder, *, show: bool = True, checkpoint_every_s: floa
             p.unlink(missing_ok=True)
         return _fresh(folder, cfg, show, every)
     world, state, bodies = folder.load(_shapes(folder, cfg), threads_for(cfg.threads))
-    runner = StageRunner(world, folder, state, bodies, show=show, checkpoint_every_s=every,
+    runner = Runner(world, folder, state, bodies, show=show, checkpoint_every_s=every,
                          hint=f"resume with: discforce dem resume {folder.path}")
     return _drive(folder, cfg, runner)
-
-
-def resume(path: str | Path, *, show: bool = True) -> dict[str, Any]:
-    """``discforce dem resume DIR``: continue a bed or disc-run folder; returns the summary or bed report."""
-    from discforce.dem.bed import resume_bed
-
-    folder = RunFolder(path)
-    info = folder.info()
-    if info.get("kind") == "bed":
-        return resume_bed(folder, show=show).report
-    return resume_run(folder, show=show)

@@ -1,11 +1,11 @@
 """The soil bin bed: fill, settle, compact, hold, release, relax, measure and save (DEM spec, scenario 1).
 
 The bin spans 0 <= x <= L (travel), 0 <= y <= W, floor z = -D; the prepared surface is meant to be
-z = 0 (:class:`~discforce.dem.config.BedConfig`). One bed serves many disc runs: it is saved as the
+z = 0 (:class:`~discforce.config.dem.BedConfig`). One bed serves many disc runs: it is saved as the
 engine's checkpoint (``bed.bin``) and a small ``bed.json`` (the bed's config, the bin layout that
 rebuilds its bodies, and the report), and :meth:`Bed.world` loads it.
 
-Stages (times, speeds: :class:`~discforce.dem.config.BedStages`)
+Stages (times, speeds: :class:`~discforce.config.dem.BedStages`)
 -------------------------------------------------------------------
 * **Fill.** Radii are drawn from the PSD (:func:`sample_radii`, a seeded :class:`numpy.random.Generator`)
   until their mass reaches ``bulk_density x bin volume``, the mass that fills the bin to z = 0 at the
@@ -69,11 +69,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from discforce.dem.config import BedConfig
+from discforce.config.dem import BedConfig
 from discforce.dem.engine import GRAVITY, SOIL, STEEL, Shape, World, materials_and_pairs, rms_speed
-from discforce.dem.run_state import RunFolder, RunState, StageRunner, threads_for
+from discforce.dem.runner import RunFolder, RunState, Runner, threads_for
 from discforce.errors import ConfigError, DiscforceError
-from discforce.io.config import G, validate
+from discforce.config.schema import G, validate
 
 __all__ = [
     "Bed", "BedLayout", "BedError", "sample_radii", "random_positions", "surface_tops", "surface_height",
@@ -408,7 +408,7 @@ def _at_rest(world: World, cfg: BedConfig) -> bool:
     return rms_speed(world) < cfg.stages.rest_speed
 
 
-def continue_bed(runner: StageRunner, cfg: BedConfig, layout: BedLayout) -> None:
+def continue_bed(runner: Runner, cfg: BedConfig, layout: BedLayout) -> None:
     """Run (or continue, after a resume) the bed stages until the state's stage is ``bed-done``."""
     w = runner.world
     dt = float(runner.state.data["time_step_s"])
@@ -579,12 +579,12 @@ def prepare_bed(cfg: BedConfig, folder: str | Path | None = None, *, show: bool 
     run = RunFolder(folder)
     run.path.mkdir(parents=True, exist_ok=True)
     world, layout, state = new_bed_world(cfg)
-    runner = StageRunner(world, run, state, "bed", show=show, checkpoint_every_s=checkpoint_every_s,
+    runner = Runner(world, run, state, "bed", show=show, checkpoint_every_s=checkpoint_every_s,
                          hint=f"resume with: discforce dem resume {run.path}")
     return finish_bed(runner, cfg, layout, save_to if save_to is not None else run.path), world
 
 
-def finish_bed(runner: StageRunner, cfg: BedConfig, layout: BedLayout, save_to: str | Path) -> Bed:
+def finish_bed(runner: Runner, cfg: BedConfig, layout: BedLayout, save_to: str | Path) -> Bed:
     """Continue the bed stages of a runner to the end, then report and save the bed."""
     continue_bed(runner, cfg, layout)
     report = finish_report(runner.world, cfg, layout, runner.state)
@@ -592,8 +592,8 @@ def finish_bed(runner: StageRunner, cfg: BedConfig, layout: BedLayout, save_to: 
 
 
 def load_bed_config(folder: RunFolder) -> BedConfig:
-    from discforce.dem.config import scenario_from_dict
-    from discforce.io.config import load_toml
+    from discforce.config.dem import scenario_from_dict
+    from discforce.config.schema import load_toml
 
     info = folder.info()
     cfg = scenario_from_dict(load_toml(folder.config), base_dir=info.get("base_dir"))
@@ -607,8 +607,8 @@ def start_bed(config_file: str | Path, out: str | Path, *, overwrite: bool = Fal
     """``discforce dem bed``: prepare the bed of a bed scenario in the run folder ``out`` (bed.bin, bed.json).
 
     Checkpoints every ``checkpoint_every_s`` of wall time ($DISCFORCE_CHECKPOINT_WALL_S overrides)."""
-    from discforce.dem.config import load_scenario
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.config.dem import load_scenario
+    from discforce.dem.runner import checkpoint_interval
 
     checkpoint_every_s = checkpoint_interval(checkpoint_every_s)
     cfg = load_scenario(config_file)
@@ -617,14 +617,17 @@ def start_bed(config_file: str | Path, out: str | Path, *, overwrite: bool = Fal
     folder = RunFolder(out)
     folder.create(config_file, {"kind": "bed", "base_dir": str(Path(config_file).resolve().parent)},
                   overwrite=overwrite)
-    bed, _ = prepare_bed(cfg, folder.path, show=show, checkpoint_every_s=checkpoint_every_s)
-    _drop_checkpoint(folder)
+    try:
+        bed, _ = prepare_bed(cfg, folder.path, show=show, checkpoint_every_s=checkpoint_every_s)
+        _drop_checkpoint(folder)
+    finally:
+        folder.release()
     return bed
 
 
 def resume_bed(folder: RunFolder, *, show: bool = True, checkpoint_every_s: float = 120.0) -> Bed:
     """Continue a bed folder from its last checkpoint (or start it again if it has none)."""
-    from discforce.dem.run_state import checkpoint_interval
+    from discforce.dem.runner import checkpoint_interval
 
     checkpoint_every_s = checkpoint_interval(checkpoint_every_s)
     cfg = load_bed_config(folder)
@@ -635,7 +638,7 @@ def resume_bed(folder: RunFolder, *, show: bool = True, checkpoint_every_s: floa
     else:
         world, state, bodies = folder.load(bed_shapes, threads_for(cfg.threads))
         layout = BedLayout.from_dict(state.data["layout"])
-        runner = StageRunner(world, folder, state, bodies, show=show, checkpoint_every_s=checkpoint_every_s,
+        runner = Runner(world, folder, state, bodies, show=show, checkpoint_every_s=checkpoint_every_s,
                              hint=f"resume with: discforce dem resume {folder.path}")
         bed = finish_bed(runner, cfg, layout, folder.path)
     _drop_checkpoint(folder)

@@ -2,7 +2,7 @@
 
 Each scenario is one validated object (:class:`BedConfig`, :class:`DiscRunConfig`,
 :class:`ReposeConfig`); :func:`load_scenario` reads a TOML file and picks the class from its
-``kind = "bed" | "disc-run" | "repose"``. Rules of :mod:`discforce.io.config` apply: unknown keys are
+``kind = "bed" | "disc-run" | "repose"``. Rules of :mod:`discforce.config.schema` apply: unknown keys are
 rejected, quantities take a unit string ("67 mm", "2 km/h", "1e-5 s") or a bare SI number, angles a
 bare number in degrees, and a bad value is a :class:`~discforce.errors.ConfigError` naming the field.
 
@@ -26,12 +26,12 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, Field, field_validator, model_validator
 
-from discforce.blade import Disc
+from discforce.config.disc import Disc
 from discforce.data import table4_rpm
-from discforce.dem import heap_angle as _heap
-from discforce.dem import steady_state as _steady
+from discforce.config import constants as _heap
+from discforce.config import constants as _steady
 from discforce.errors import ConfigError
-from discforce.io.config import (
+from discforce.config.schema import (
     Angle,
     Density,
     Length,
@@ -45,7 +45,7 @@ from discforce.io.config import (
 )
 
 __all__ = [
-    "Material", "Soil", "Steel", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
+    "Material", "SoilMaterial", "SteelMaterial", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
     "MonoPsd", "TablePsd", "Psd", "BedStages", "BedConfig",
     "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "DiscRunConfig",
     "HeapFit", "ReposeConfig", "Scenario", "load_scenario", "scenario_from_dict",
@@ -114,7 +114,7 @@ class Material(Model):
     yield_strength: Pressure(0.0, 1e12, lo_open=True)
 
 
-class Soil(Material):
+class SoilMaterial(Material):
     """The soil particles' material (Table 2; Y is not in the paper)."""
 
     density: Density(0.0, 3e4) = _param("2600 kg/m^3", "rho_s, solid density of the particles.",
@@ -127,7 +127,7 @@ class Soil(Material):
         "parameter.", "choice: not in Table 2; the value of the LIGGGHTS comparison decks")
 
 
-class Steel(Material):
+class SteelMaterial(Material):
     """The tool's, bin's and test rig's material (Table 2; Y is not in the paper)."""
 
     density: Density(0.0, 3e4) = _param("7861 kg/m^3", "rho (tool inertia of a free disc).", T2)
@@ -139,12 +139,22 @@ class Steel(Material):
 
 
 class PairParams(Model):
-    """Parameters of a material pair: e, mu, mu_r, xi (J/m^3)."""
+    """Parameters of a material pair: e, mu, mu_r, xi (J/m^3), n_k, n_c.
+
+    ``cohesion_energy_density`` xi is not a continuum cohesion c (Pa): the linear cohesion force of a
+    contact is F_c = xi A with A = pi a^2 the area of the contact circle (eq. 35). Codes differ in the
+    area they multiply xi by; a value taken from another code must be converted to this convention.
+    """
 
     restitution: Number(0.0, 1.0, lo_open=True)
     friction: Number(0.0, 10.0)
     rolling_friction: Number(0.0, 10.0)
-    energy_density: Pressure(0.0, 1e9)
+    cohesion_energy_density: Pressure(0.0, 1e9)
+    damping_factor: Number(0.0, 10.0) = _param(
+        0.0, "n_c, normal damping factor (eq. 27); 0 leaves the restitution to the hysteresis alone.",
+        SPEC)
+    stiffness_factor: Number(0.0, 10.0, lo_open=True) = _param(
+        1.0, "n_k, tangential stiffness factor: k_t = n_k K1 (eq. 26).", SPEC)
 
 
 class SoilSoil(PairParams):
@@ -154,7 +164,7 @@ class SoilSoil(PairParams):
     friction: Number(0.0, 10.0) = _param(0.7, "mu, soil-soil.", T2)
     rolling_friction: Number(0.0, 10.0) = _param(0.28, "mu_r, soil-soil (EDEM type A, eq. 32).",
                                                  f"{T2}, calibrated")
-    energy_density: Pressure(0.0, 1e9) = _param("9000 J/m^3", "xi, cohesion energy density (eq. 35).",
+    cohesion_energy_density: Pressure(0.0, 1e9) = _param("9000 J/m^3", "xi, cohesion energy density (eq. 35).",
                                                 f"{T2}, direct shear test")
 
 
@@ -166,22 +176,17 @@ class SoilSteel(PairParams):
         "impact on steel, so the soil-soil value, as in the LIGGGHTS comparison decks")
     friction: Number(0.0, 10.0) = _param(0.5, "mu, soil-steel.", T2)
     rolling_friction: Number(0.0, 10.0) = _param(0.05, "mu_r, soil-steel.", T2)
-    energy_density: Pressure(0.0, 1e9) = _param("3700 J/m^3", "xi, adhesion energy density soil-tool.",
+    cohesion_energy_density: Pressure(0.0, 1e9) = _param("3700 J/m^3", "xi, adhesion energy density soil-tool.",
                                                 f"{T2}, direct shear test")
 
 
 class ContactParams(Model):
     """Materials and pair parameters of the contact law (DEM spec, 'Contact law')."""
 
-    soil: Soil = _section(Soil, "Soil particles' material.")
-    steel: Steel = _section(Steel, "Tool, bin and rig material.")
+    soil: SoilMaterial = _section(SoilMaterial, "Soil particles' material.")
+    steel: SteelMaterial = _section(SteelMaterial, "Tool, bin and rig material.")
     soil_soil: SoilSoil = _section(SoilSoil, "Soil-soil pair.")
     soil_steel: SoilSteel = _section(SoilSteel, "Soil-steel pair.")
-    damping_factor: Number(0.0, 10.0) = _param(
-        0.0, "n_c, normal damping factor (eq. 27); 0 leaves the restitution to the hysteresis alone.",
-        SPEC)
-    stiffness_factor: Number(0.0, 10.0, lo_open=True) = _param(
-        1.0, "n_k, tangential stiffness factor: k_t = n_k K1 (eq. 26).", SPEC)
 
 
 # ---------------------------------------------------------------- particle size distribution
@@ -371,7 +376,7 @@ Rotation = Annotated[Union[PrescribedRotation, FreeRotation], Field(discriminato
 
 
 class SteadyCriteria(Model):
-    """The steady-state criterion of :mod:`discforce.dem.steady_state` (its defaults)."""
+    """The steady-state criterion of :mod:`discforce.dem.post.steady_state` (its defaults)."""
 
     n_blocks: Count(3) = _param(_steady.DEFAULT_N_BLOCKS, "Blocks over the engaged record.",
                                 "choice, steady_state")
@@ -387,7 +392,7 @@ class SteadyCriteria(Model):
         "choice: covers tilt and the soil pushed ahead, about 2.5 particle diameters of the default bed")
 
     def criteria(self) -> dict[str, float | int]:
-        """Keywords for :func:`discforce.dem.steady_state.steady_state` (``margin`` included)."""
+        """Keywords for :func:`discforce.dem.post.steady_state.steady_state` (``margin`` included)."""
         return self.model_dump()
 
 
@@ -523,7 +528,7 @@ def disc_axle_inertia(disc: Disc, density: float) -> float:
 
 
 class HeapFit(Model):
-    """The heap-angle measure of :mod:`discforce.dem.heap_angle` (its defaults)."""
+    """The heap-angle measure of :mod:`discforce.dem.post.heap_angle` (its defaults)."""
 
     n_sectors: Count(1) = _param(_heap.DEFAULT_N_SECTORS, "Azimuthal sectors.", "choice, heap_angle")
     r_min_fraction: Number(0.0, 1.0, hi_open=True) = _param(
@@ -558,7 +563,7 @@ class ReposeConfig(Model):
     from surface roughness to about 0.7 deg, and 8 sectors x 4 fills bring the standard error of the
     mean to 0.12 deg (sectors independent) to 0.35 deg (sectors fully correlated within a fill), below
     the steps being calibrated, for about 42,000 particles in the pipe. These are estimates: measure the
-    spread (:func:`~discforce.dem.heap_angle.repose_summary`) and add fills where it is larger.
+    spread (:func:`~discforce.dem.post.heap_angle.repose_summary`) and add fills where it is larger.
     """
 
     kind: Literal["repose"] = "repose"
@@ -629,7 +634,7 @@ class ReposeConfig(Model):
         return 0.5 * self.tray_diameter
 
     def heap_angle_kwargs(self) -> dict[str, float | int]:
-        """Keywords for :func:`discforce.dem.heap_angle.heap_angle` on this tray."""
+        """Keywords for :func:`discforce.dem.post.heap_angle.heap_angle` on this tray."""
         r = self.tray_radius
         return {"tray_radius": r, "n_sectors": self.fit.n_sectors, "r_min": self.fit.r_min_fraction * r,
                 "r_max": self.fit.r_max_fraction * r, "min_points": self.fit.min_points}
