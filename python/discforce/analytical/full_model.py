@@ -35,7 +35,7 @@ from discforce.analytical.edge_bevel import bevel_geometry, bevel_reaction
 from discforce.analytical.face_reaction import face_reaction
 from discforce.analytical.furrow_wall import back_face_reaction
 from discforce.analytical.slip import wedge_slide
-from discforce.io.config import G
+from discforce.config.schema import G
 
 TERMS = ("face", "edge", "back_face")
 

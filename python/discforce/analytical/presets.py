@@ -32,6 +32,9 @@ def _read_builtin(name: str) -> dict:
 
 
 SOIL_FILE_KEYS = ("preset", "values", "sources")
+# Fields that only the full mode uses and that a complete soil file may leave out; their default is
+# documented with its source in :class:`Soil` (repose_angle: the paper's measured 29 deg, section 2.3).
+OPTIONAL_FIELDS = ("repose_angle",)
 
 
 def load_soil(name_or_file: str) -> tuple[Soil, dict[str, str]]:
@@ -74,11 +77,16 @@ def load_soil(name_or_file: str) -> tuple[Soil, dict[str, str]]:
         provenance = {**{k: f"preset {preset}" for k in base if k not in values}, **provenance}
         values = {**base, **values}
     else:
-        missing = [k for k in Soil.model_fields if k not in values]
+        required = [k for k in Soil.model_fields if k not in OPTIONAL_FIELDS]
+        missing = [k for k in required if k not in values]
         if missing:
             raise ConfigError(f"{p}: {missing[0]}", "(missing)", "required: a soil file gives every field ("
-                              + ", ".join(Soil.model_fields) + ") or names a preset to start from, e.g. "
+                              + ", ".join(required) + ") or names a preset to start from, e.g. "
                               'preset = "sandy-loam-ttt"')
+        for k in OPTIONAL_FIELDS:
+            if k not in values:
+                provenance[k] = "default (Soil): " + ("the paper's measured angle of repose, section 2.3"
+                                                      if k == "repose_angle" else "documented default")
     return validate(Soil, values, where=str(p)), provenance
 
 

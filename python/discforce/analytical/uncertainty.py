@@ -35,7 +35,7 @@ from scipy.stats import qmc
 
 from discforce.analytical.inputs import Options, Soil
 from discforce.errors import ConfigError
-from discforce.io.config import SI, load_toml, validate
+from discforce.config.schema import SI, load_toml, validate
 
 QUANTILES = (5.0, 50.0, 95.0)
 DEFAULT_SAMPLES = 64

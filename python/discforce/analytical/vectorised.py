@@ -28,10 +28,10 @@ from discforce.analytical.factor_table import factor_arrays
 from discforce.analytical.inputs import Options, Soil
 from discforce.analytical.quadrature import split_nodes
 from discforce.analytical.slip import wedge_slide
-from discforce.blade import Disc
+from discforce.config.disc import Disc
 from discforce.data import table4_rpm
 from discforce.errors import ConfigError
-from discforce.io.config import G
+from discforce.config.schema import G
 
 RPM = 60.0 / (2.0 * math.pi)
 SOIL_KEYS = ("gamma", "c", "c_a", "phi", "delta", "q", "repose")
@@ -359,7 +359,7 @@ def _loop(b_deg, t_deg, depth, speed, omega, source, soil, disc, options) -> Pre
     """Options the vectorised paper path does not cover (scrubbing): one scalar prediction each."""
     from discforce.analytical.inputs import Operation
     from discforce.analytical.model import predict
-    from discforce.io.config import SI
+    from discforce.config.schema import SI
 
     if not isinstance(soil, Soil):
         raise ConfigError("soil", "arrays", "per-setting soils need the vectorised path (no scrubbing)")
