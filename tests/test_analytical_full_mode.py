@@ -276,10 +276,15 @@ def test_continuous_across_sweep_90(tilt):
 
 
 def test_paper_mode_is_not_continuous_across_sweep_90():
-    """The defect the full mode removes: eqs. 9-18 special-case 90 deg."""
-    a = predict(Operation(sweep=89.9, tilt=0), SOIL)
+    """The defect the full mode removes: eqs. 9-18 special-case 90 deg. At the same (zero) spin,
+    89.9 deg puts all friction along the trace (lambda_z = 90 deg): no lift, a side force of 600 N."""
+    a = predict(Operation(sweep=89.9, tilt=0, rpm=0), SOIL)
     b = predict(Operation(sweep=90, tilt=0), SOIL)
     assert abs(a.side_N - b.side_N) > 0.3 * b.resultant_N
+    assert abs(a.vertical_N - b.vertical_N) > 0.3 * b.resultant_N
+    f = predict(Operation(sweep=89.9, tilt=0, rpm=0), SOIL, None, FULL)
+    g = predict(Operation(sweep=90, tilt=0), SOIL, None, FULL)
+    assert abs(f.side_N - g.side_N) < 0.02 * g.resultant_N
 
 
 @pytest.mark.parametrize("sweep", [6, 26, 45])

@@ -17,7 +17,6 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from discforce.analytical import rotation
 from discforce.analytical.disc_geometry import DiscSection, active_length, frame
@@ -150,8 +149,27 @@ def predict_spin(s: _Setup, bearing_torque: float = 0.0) -> float:
         hi *= 2.0
     else:  # the torque does not depend on the spin (paper mode at 90 deg): nothing turns the disc
         return 0.0
-    lo, hi = (0.0, hi) if sign > 0 else (hi, 0.0)
-    return brentq(g, lo, hi, xtol=1e-10, rtol=1e-12)
+    return _bisect(g, 0.0, hi)
+
+
+def _bisect(g, a: float, b: float) -> float:
+    """Root of g between a and b (g(a) g(b) < 0) by bisection to 1e-12 relative.
+
+    Written here rather than scipy.optimize.brentq: importing scipy.optimize costs about 0.5 s of a
+    cold start, and 45 halvings of a 20 microsecond function cost 1 ms."""
+    ga = g(a)
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        gm = g(m)
+        if gm == 0.0:
+            return m
+        if (gm > 0) == (ga > 0):
+            a, ga = m, gm
+        else:
+            b = m
+        if abs(b - a) <= 1e-12 * max(abs(a), abs(b)):
+            break
+    return 0.5 * (a + b)
 
 
 def predict(operation: Operation | None = None, soil: Soil | None = None, disc: Disc | None = None,

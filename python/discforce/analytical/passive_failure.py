@@ -52,7 +52,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Literal
 
-from scipy.optimize import brentq, minimize_scalar
 
 __all__ = ["Factors", "factors", "planar_factors_at", "coulomb_kp", "planar_beta_n_gamma"]
 
@@ -174,6 +173,8 @@ def _factors_cached(phi, delta, rake, method, minimise, w) -> Factors:
 
 
 def _planar(phi: float, delta: float, alpha: float, w) -> Factors:
+    from scipy.optimize import brentq, minimize_scalar  # on first use: a costly import at a cold start
+
     upper = math.pi - alpha - delta - phi  # sin(alpha + delta + beta + phi) > 0
     if upper <= 1e-9:
         raise ValueError(f"rake = {alpha!r} rad ({alpha / _DEG:g} deg): the planar wedge has no finite "

@@ -100,12 +100,25 @@ All angles are in radians. Nothing is computed at import time; :func:`curved_fac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
+
+
+def brentq(*args, **kwargs):
+    """scipy.optimize.brentq, imported on first use (importing scipy.optimize costs a cold start ~0.5 s,
+    and a cached factor needs none of it)."""
+    from scipy.optimize import brentq as _brentq
+
+    return _brentq(*args, **kwargs)
+
+
+def solve_ivp(*args, **kwargs):
+    """scipy.integrate.solve_ivp, imported on first use."""
+    from scipy.integrate import solve_ivp as _solve_ivp
+
+    return _solve_ivp(*args, **kwargs)
 
 __all__ = [
     "NoStressField",
@@ -616,8 +629,16 @@ def curved_factors(phi: float, delta: float, alpha: float) -> CurvedFactors:
     Raises :class:`NoStressField` (a ValueError naming the rake) where the constructions of this module
     have no admissible field: small rakes (below about 30 deg) with rough walls.
     """
+    from discforce.analytical import factor_cache
+
+    key = (float(phi), float(delta), float(alpha))
+    hit = factor_cache.get(key)
+    if hit is not None:
+        return CurvedFactors(**hit)
     try:
-        return _curved_factors(float(phi), float(delta), float(alpha))
+        cf = _curved_factors(*key)
+        factor_cache.put(key, asdict(cf))
+        return cf
     except NoStressField as e:
         raise NoStressField(
             f"rake = {alpha!r} rad ({math.degrees(alpha):g} deg): no admissible stress-characteristics field "

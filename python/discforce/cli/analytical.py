@@ -83,11 +83,15 @@ def predict(
     speed: str = typer.Option("2 km/h", help="forward speed (e.g. '2 km/h' or 0.556)"),
     rpm: Optional[str] = typer.Option(None, help="disc speed in rpm, or 'predict' (torque balance)"),
     soil: str = typer.Option("sandy-loam-ttt", help="soil preset name or TOML file"),
-    mode: str = typer.Option("paper", help="friction direction: paper (eqs. 9-18) or vector"),
+    mode: str = typer.Option("paper", help="paper (eqs. 9-18, the reproduction), vector, or full (edge bevel, "
+                             "back face, heap, exact slip, torque balance over all)"),
     factors_method: str = typer.Option("curved", "--factors", help="curved or planar"),
     active_ratio: Optional[str] = typer.Option(None, help="measured L_a/L (0.5..1)"),
+    active_rule: Optional[str] = typer.Option(None, help="active part: auto, sine or slip"),
     bearing_torque: Optional[str] = typer.Option(None, help="bearing torque for rpm prediction (N m)"),
-    scrubbing: bool = typer.Option(False, help="add the back-face scrubbing term"),
+    scrubbing: bool = typer.Option(False, help="add the back-face scrubbing term (paper and vector mode)"),
+    uncertainty: Optional[Path] = typer.Option(None, "--uncertainty", help="soil ranges TOML: report the median "
+                                               "and the 5-95 % band over the soil samples"),
     json_out: bool = typer.Option(False, "--json", help="print JSON"),
 ):
     """Draught, vertical and side force on the disc for one setting."""
@@ -96,7 +100,7 @@ def predict(
 
     op = _operation(sweep, tilt, depth, speed, rpm)
     opts = options_from(mode, factors_method, active_ratio=active_ratio, bearing_torque=bearing_torque,
-                    scrubbing=scrubbing)
+                        scrubbing=scrubbing, active_rule=active_rule)
     soil_obj, soil_from = load_soil(soil)
     p = run(op, soil_obj, None, opts)
     keys = ["draught_N", "vertical_N", "side_N", "resultant_N", "rpm", "chord_m", "active_length_m",
@@ -104,12 +108,29 @@ def predict(
     d = p.to_dict()
     out = {k: d[k] for k in keys} | {"rpm_source": p.rpm_source, "active_rule": p.active_rule,
                                      "factors": p.factors, "inputs": p.inputs, "soil_sources": soil_from}
+    if p.terms:
+        out["terms"] = p.terms
+    bands = None
+    if uncertainty is not None:
+        from discforce.analytical.uncertainty import load_ranges, predict_bands
+
+        ranges = load_ranges(uncertainty)
+        given = None if "predicted" in p.rpm_source else p.rpm
+        b = predict_bands(ranges, op.sweep_deg, op.tilt_deg, op.depth, op.speed, rpm=given,
+                          predict_rotation=given is None, options=opts)
+        bands = {k: {"p5": float(b[k][0, 0]), "median": float(b[k][1, 0]), "p95": float(b[k][2, 0])}
+                 for k in ("draught_N", "vertical_N", "side_N", "rpm")}
+        out["uncertainty"] = {"file": str(uncertainty), "samples": b["samples"], "seed": ranges.seed,
+                              "quantiles_pct": [5, 50, 95]} | bands
     if json_out:
         echo_json(out)
         return
     print_pairs(f"sweep {op.sweep_deg:g} deg, tilt {op.tilt_deg:g} deg, depth {op.depth * 1000:g} mm, "
                  f"{op.speed * 3.6:g} km/h ({opts.factors} factors, {opts.mode} mode)",
-                 [(k, f"{d[k]:.4g}") for k in keys] + [("rpm source", p.rpm_source), ("active part", p.active_rule)])
+                 [(k, f"{d[k]:.4g}") for k in keys] + [("rpm source", p.rpm_source), ("active part", p.active_rule)]
+                 + [(f"{term}: D, V, S (N)", ", ".join(f"{v:.0f}" for v in f.values())) for term, f in p.terms.items()]
+                 + [(f"{k} median [5 %, 95 %]", f"{v['median']:.4g} [{v['p5']:.4g}, {v['p95']:.4g}]")
+                    for k, v in (bands or {}).items()])
     by_source: dict[str, list[str]] = {}
     for name, source in soil_from.items():
         by_source.setdefault(source, []).append(name)

@@ -17,13 +17,15 @@ commands = Commands()
 @commands()
 def paper(
     out: Path = typer.Option(Path("paper-out"), help="output folder"),
-    mode: str = typer.Option("paper", help="friction direction: paper or vector"),
+    mode: str = typer.Option("paper", help="paper (the reproduction), vector, or full (the physics it leaves out)"),
     factors_method: str = typer.Option("curved", "--factors", help="curved or planar"),
     soil: str = typer.Option("sandy-loam-ttt", help="soil preset name or TOML file"),
     dem_runs: Optional[list[Path]] = typer.Option(None, "--dem-runs", help="DEM run folders (or a folder of "
                                                   "them) to report beside the analytical model"),
     dem_quick: bool = typer.Option(False, "--dem-quick", help="run the eight settings at the DEM quick scale "
                                    "first (examples/paper/quick; minutes each on 2 cores)"),
+    uncertainty: Optional[Path] = typer.Option(None, "--uncertainty", help="soil ranges TOML: 5-95 % bands over "
+                                               "the soil samples in summary.json and the figure"),
 ):
     """The paper's eight settings (sweep 6/26/45/90 x tilt 0/20) with Table 4 rpm, and its stated effects.
 
@@ -34,8 +36,13 @@ def paper(
     from discforce.cli._common import output_folder
 
     opts = options_from(mode, factors_method)
+    ranges = None
+    if uncertainty is not None:
+        from discforce.analytical.uncertainty import load_ranges
+
+        ranges = load_ranges(uncertainty)
     output_folder(out)
-    summary = write_report(out, opts, soil)
+    summary = write_report(out, opts, soil, ranges=ranges)
     runs = list(dem_runs or [])
     if dem_quick:
         runs.append(_run_dem_quick(out / "dem-quick"))
@@ -51,12 +58,20 @@ def paper(
         t.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}", f"{r['rpm']:.2f}", f"{r['draught_N']:.0f}",
                   f"{r['vertical_N']:.0f}", f"{r['side_N']:.0f}")
     con.print(t)
-    e = Table(title="The paper's stated effects (section 3) beside the model")
-    for c in ("effect", "stated", "model", "agrees"):
+    e = Table(title=f"The paper's stated effects (section 3, Table 4) beside the model ({mode} mode)")
+    for c in ("effect", "stated", "model", "verdict", "why"):
         e.add_column(c)
-    for r in summary["stated_effects"]:
-        e.add_row(r["effect"], r["stated"], r["model"], "yes" if r["agrees"] else "no")
+    for r in summary["stated_effects"] + summary["rpm_trend"]:
+        e.add_row(r["effect"], r["stated"], r["model"], r["verdict"], r["reason"])
     con.print(e)
+    if "bands" in summary:
+        bt = Table(title=f"5-95 % over {summary['bands']['samples']} soil samples ({uncertainty})")
+        for c in ("sweep", "tilt", "draught N", "vertical N", "side N"):
+            bt.add_column(c, justify="right")
+        for r in summary["bands"]["settings"]:
+            bt.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}",
+                       *(f"{r[k][1]:.0f} [{r[k][0]:.0f}, {r[k][2]:.0f}]" for k in ("draught_N", "vertical_N", "side_N")))
+        con.print(bt)
     rt = Table(title="Free-rotation rpm predicted by torque balance beside Table 4")
     for c in ("sweep", "tilt", "Table 4 rpm", "predicted rpm", "difference %"):
         rt.add_column(c, justify="right")
