@@ -1,10 +1,18 @@
 """Speed of the semi-analytical model.
 
-Prints the time of one prediction with curved factors (factors cached after the first call, as in any
-session that runs more than one setting), of the first (uncached) prediction, and the wall time of
-`discforce paper` from a cold start in a fresh process.
+Prints:
 
-    python benchmarks/analytical_speed.py [--json]
+* one scalar prediction (curved factors cached, as in any session that runs more than one setting) and
+  the first one (factors solved);
+* the vectorised prediction over arrays of settings (``predict_many``): settings per second in paper
+  mode and in full mode at given rpm, and with the rpm from the torque balance; the settings are
+  random sweeps (1-90 deg), tilts (-20-40 deg), depths (40-90 mm) and speeds (1-3 m/s), so the curved
+  factors are interpolated over the tilts (the table's build is timed apart);
+* ``discforce paper`` from a cold start: a fresh process, median of ``--runs``, with the curved-factor
+  file cache filled by an earlier run (``paper_cold_start_s``) and with an empty one
+  (``paper_cold_start_no_cache_s``).
+
+    python benchmarks/analytical_speed.py [--json] [--settings 20000]
 """
 
 from __future__ import annotations
@@ -13,19 +21,50 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
 
+def _rate(fn, n, repeat=3):
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return n / best, best
+
+
+def _paper_wall(runs: int, cache_dir: str | None) -> float:
+    env = os.environ | {"MPLBACKEND": "Agg"}
+    if cache_dir is not None:
+        env["DISCFORCE_CACHE_DIR"] = cache_dir
+    walls = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory() as d:
+            if cache_dir is None:  # an empty cache each time
+                env["DISCFORCE_CACHE_DIR"] = os.path.join(d, "cache")
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "discforce.cli", "paper", "--out", os.path.join(d, "out")],
+                           check=True, capture_output=True, env=env)
+            walls.append(time.perf_counter() - t0)
+    return statistics.median(walls)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--repeat", type=int, default=200)
+    ap.add_argument("--repeat", type=int, default=200, help="scalar predictions timed")
+    ap.add_argument("--settings", type=int, default=20000, help="settings per vectorised call")
+    ap.add_argument("--runs", type=int, default=3, help="cold starts of discforce paper (median)")
     args = ap.parse_args()
 
-    from discforce.analytical import Operation, Options, predict
+    import numpy as np
+
+    from discforce.analytical import Operation, Options, predict, predict_many
+    from discforce.analytical.factor_table import factor_arrays
 
     op, opts = Operation(sweep=26, tilt=20), Options(factors="curved")
     t0 = time.perf_counter()
@@ -37,24 +76,64 @@ def main() -> None:
         t0 = time.perf_counter()
         predict(o, options=opts)
         times.append(time.perf_counter() - t0)
-    times.sort()
-    median = times[len(times) // 2]
+    median = statistics.median(times)
 
-    with tempfile.TemporaryDirectory() as d:
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "discforce.cli", "paper", "--out", d], check=True,
-                       capture_output=True, env=os.environ | {"MPLBACKEND": "Agg"})
-        paper_wall = time.perf_counter() - t0
+    n = args.settings
+    rng = np.random.default_rng(0)
+    sweep = rng.uniform(1, 90, n)
+    tilt = rng.uniform(-20, 40, n)
+    depth = rng.uniform(0.04, 0.09, n)
+    speed = rng.uniform(1.0, 3.0, n)
+    rpm = rng.uniform(5, 40, n)
+    from discforce.analytical.presets import soil_preset
 
-    res = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
-           "predict_curved_cached_ms": 1e3 * median, "predict_curved_first_ms": 1e3 * first,
-           "paper_cold_start_s": paper_wall, "targets": {"predict_ms": 5.0, "paper_s": 2.0}}
+    soil = soil_preset("sandy-loam-ttt")
+    t0 = time.perf_counter()
+    factor_arrays(np.full(n, soil.phi), np.full(n, soil.delta), np.radians(90 - tilt))  # builds the table
+    table_s = time.perf_counter() - t0
+    paper = Options()
+    full = Options(mode="full")
+    res_paper, _ = _rate(lambda: predict_many(sweep, tilt, depth, speed, rpm=rpm, soil=soil, options=paper), n)
+    res_full, _ = _rate(lambda: predict_many(sweep, tilt, depth, speed, rpm=rpm, soil=soil, options=full), n)
+    m = max(n // 10, 100)
+    res_free, _ = _rate(lambda: predict_many(sweep[:m], tilt[:m], depth[:m], speed[:m], predict_rotation=True,
+                                             soil=soil, options=full), m, repeat=1)
+    res_pfree, _ = _rate(lambda: predict_many(sweep[:m], tilt[:m], depth[:m], speed[:m], predict_rotation=True,
+                                              soil=soil, options=paper), m, repeat=1)
+
+    with tempfile.TemporaryDirectory() as cache:
+        subprocess.run([sys.executable, "-m", "discforce.cli", "paper", "--out", os.path.join(cache, "warm")],
+                       check=True, capture_output=True, env=os.environ | {"DISCFORCE_CACHE_DIR": cache,
+                                                                          "MPLBACKEND": "Agg"})
+        warm = _paper_wall(args.runs, cache)
+    cold = _paper_wall(args.runs, None)
+
+    res = {
+        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
+        "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        "predict_curved_cached_ms": 1e3 * median, "predict_curved_first_ms": 1e3 * first,
+        "vectorised_settings": n,
+        "vectorised_settings_per_s": res_paper,
+        "vectorised_full_settings_per_s": res_full,
+        "vectorised_full_free_rpm_settings_per_s": res_free,
+        "vectorised_paper_free_rpm_settings_per_s": res_pfree,
+        "factor_table_build_s": table_s,
+        "paper_cold_start_s": warm, "paper_cold_start_no_cache_s": cold,
+        "targets": {"predict_ms": 5.0, "vectorised_settings_per_s": 10000, "paper_s": 2.0},
+    }
     if args.json:
         print(json.dumps(res, indent=2))
-    else:
-        print(f"one prediction, curved factors cached : {res['predict_curved_cached_ms']:.2f} ms (target < 5 ms)")
-        print(f"first prediction (factors computed)   : {res['predict_curved_first_ms']:.1f} ms")
-        print(f"discforce paper, cold start, wall     : {paper_wall:.2f} s (target < 2 s)")
+        return
+    print(f"machine: {res['machine']}, load average {res['load_average_1min']}")
+    print(f"one prediction, curved factors cached : {res['predict_curved_cached_ms']:.2f} ms (target < 5 ms)")
+    print(f"first prediction (factors solved)     : {res['predict_curved_first_ms']:.1f} ms")
+    print(f"vectorised, paper mode, given rpm     : {res_paper:,.0f} settings/s over {n} (target >= 10,000)")
+    print(f"vectorised, full mode, given rpm      : {res_full:,.0f} settings/s")
+    print(f"vectorised, full mode, free rpm       : {res_free:,.0f} settings/s (torque balance)")
+    print(f"vectorised, paper mode, free rpm      : {res_pfree:,.0f} settings/s (torque balance)")
+    print(f"factor table over the tilts (once)    : {table_s:.2f} s")
+    print(f"discforce paper, cold start, wall     : {warm:.2f} s with the factor cache filled (target < 2 s), "
+          f"{cold:.2f} s with an empty one")
 
 
 if __name__ == "__main__":

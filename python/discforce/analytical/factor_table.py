@@ -27,7 +27,10 @@ from numpy.polynomial import chebyshev as C
 from discforce.analytical.passive_failure import factors as scalar_factors
 
 # Chebyshev points per varying coordinate: rake, phi, tan(delta)/tan(phi)
-CHEB_POINTS = (9, 5, 5)
+CHEB_POINTS = (11, 5, 5)
+# the rake axis always spans the model's whole range (tilt -20..40 deg), so its points, and their
+# solved factors (cached in memory and in :mod:`factor_cache`), are the same for every call
+RAKE_RANGE = (math.radians(50.0), math.radians(110.0))
 # up to this many distinct values a coordinate is solved exactly at each
 EXACT_VALUES = 4
 
@@ -59,13 +62,15 @@ def _curved_raw(phi: float, delta: float, rake: float) -> np.ndarray:
 class _Axis:
     """One coordinate of the table: discrete (lookup of its distinct values) or Chebyshev."""
 
-    def __init__(self, values: np.ndarray, n_cheb: int):
+    def __init__(self, values: np.ndarray, n_cheb: int, span: tuple[float, float] | None = None):
         uniq = np.unique(values)
         self.discrete = len(uniq) <= max(EXACT_VALUES, 1)
         if self.discrete:
             self.nodes = uniq
         else:
             self.lo, self.hi = float(uniq[0]), float(uniq[-1])
+            if span is not None and span[0] <= self.lo and self.hi <= span[1]:
+                self.lo, self.hi = span
             k = np.arange(n_cheb)
             self.x = np.cos(np.pi * (k + 0.5) / n_cheb)  # Chebyshev points of the first kind on [-1, 1]
             self.nodes = 0.5 * (self.hi + self.lo) + 0.5 * (self.hi - self.lo) * self.x
@@ -103,7 +108,7 @@ def curved_factor_arrays(phi, delta, rake, weights=None) -> FactorArrays:
             raw[sel] = _curved_raw(float(c[1]), d, float(c[0]))
     else:
         how = "interpolated"
-        axes = [_Axis(coords[:, k], n) for k, n in enumerate(CHEB_POINTS)]
+        axes = [_Axis(coords[:, k], n, RAKE_RANGE if k == 0 else None) for k, n in enumerate(CHEB_POINTS)]
         grid = np.empty((len(axes[0].nodes), len(axes[1].nodes), len(axes[2].nodes), 7))
         for i, a in enumerate(axes[0].nodes):
             for j, p in enumerate(axes[1].nodes):
