@@ -1,0 +1,91 @@
+"""Mutation run over the analytical model: which one-line changes of the code do the tests not notice?
+
+Uses mutmut (``pip install -e ".[mutation]"``) on a copy of the checkout, so the working tree is never
+touched: every mutant (a flipped sign, a changed constant, a swapped operator, ...) of the listed
+modules is run against the analytical tests, and the survivors are printed with their diffs. Not part
+of the test suite (it takes tens of minutes on 2 cores).
+
+    python benchmarks/analytical_mutation.py [--modules model.py,slip.py] [--out mutation-report.txt]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+# the model's own code; the stress-characteristics solver has its own closed-form tests and its
+# mutants cost a solve each, so it is left to a separate, longer run (--modules)
+MODULES = ("disc_geometry.py", "element_integration.py", "rotation.py", "partition.py", "model.py",
+           "active_part.py", "slip.py", "face_reaction.py", "edge_bevel.py", "furrow_wall.py", "accumulation.py",
+           "bearing.py", "full_model.py")
+TESTS = ("tests/test_analytical_paper_equations.py", "tests/test_analytical_paper_regression.py",
+         "tests/test_analytical_full_mode.py", "tests/test_disc_model.py", "tests/test_disc_geometry.py")
+
+
+def survivors(results: str) -> list[int]:
+    """Mutant ids listed under "Survived" in ``mutmut results`` (ids and ranges such as 12-14)."""
+    if "Survived" not in results:
+        return []
+    section = results.split("Survived", 1)[1].splitlines()[1:]
+    ids: list[int] = []
+    for line in section:
+        if line.startswith(("Timed out", "Suspicious", "Skipped", "Untested", "Killed")):
+            break
+        if line.startswith("----"):
+            continue
+        for tok in line.replace(",", " ").split():
+            if "-" in tok and all(p.isdigit() for p in tok.split("-")):
+                a, b = (int(p) for p in tok.split("-"))
+                ids += list(range(a, b + 1))
+            elif tok.isdigit():
+                ids.append(int(tok))
+    return ids
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--modules", default=",".join(MODULES), help="modules of python/discforce/analytical")
+    ap.add_argument("--out", type=Path, default=Path("mutation-report.txt"))
+    ap.add_argument("--keep", action="store_true", help="keep the copy (its .mutmut-cache) and print where")
+    args = ap.parse_args()
+    if shutil.which("mutmut") is None and not (Path(sys.executable).parent / "mutmut").exists():
+        sys.exit("mutmut is not installed: pip install -e '.[mutation]'")
+    mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
+
+    work = Path(tempfile.mkdtemp(prefix="discforce-mutation-"))
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    for f in files:
+        if f.startswith(("python/", "tests/", "examples/")) or f in ("pyproject.toml",):
+            dst = work / f
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / f, dst)
+    for so in (ROOT / "python" / "discforce").glob("_core*.so"):  # the built extension, if any
+        shutil.copy2(so, work / "python" / "discforce" / so.name)
+    env = os.environ | {"PYTHONPATH": str(work / "python"), "DISCFORCE_CACHE_DIR": str(work / ".factor-cache"),
+                        "MPLBACKEND": "Agg"}
+    paths = ",".join(f"python/discforce/analytical/{m}" for m in args.modules.split(","))
+    runner = f"{sys.executable} -m pytest -x -q -p no:cacheprovider " + " ".join(TESTS)
+    subprocess.run([mutmut, "run", "--paths-to-mutate", paths, "--runner", runner, "--tests-dir", "tests",
+                    "--no-progress"], cwd=work, env=env)
+    results = subprocess.run([mutmut, "results"], cwd=work, env=env, capture_output=True, text=True).stdout
+    lines = [results]
+    for i in survivors(results):
+        lines.append(subprocess.run([mutmut, "show", str(i)], cwd=work, env=env, capture_output=True,
+                                    text=True).stdout)
+    text = "\n".join(lines)
+    args.out.write_text(text)
+    print(text)
+    if args.keep:
+        print(f"copy kept in {work}")
+    else:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
