@@ -24,8 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
 MODULES = ("disc_geometry.py", "element_integration.py", "rotation.py", "partition.py", "model.py",
            "active_part.py", "slip.py", "face_reaction.py", "edge_bevel.py", "furrow_wall.py", "accumulation.py",
            "bearing.py", "full_model.py")
-TESTS = ("tests/test_analytical_paper_equations.py", "tests/test_analytical_paper_regression.py",
-         "tests/test_analytical_full_mode.py", "tests/test_disc_model.py", "tests/test_disc_geometry.py")
+# quickest to fail first (pytest -x stops at the first failure)
+TESTS = ("tests/test_analytical_paper_regression.py", "tests/test_analytical_paper_equations.py",
+         "tests/test_disc_model.py", "tests/test_analytical_full_mode.py", "tests/test_disc_geometry.py")
 
 
 def survivors(results: str) -> list[int]:

@@ -183,7 +183,7 @@ def plot_forces(rows: list[dict], path: Path, curve: dict | None = None, bands: 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.9), sharex=True)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4.6), sharex=True)
     colours = {0.0: "tab:blue", 20.0: "tab:orange"}
     for ax, comp in zip(axes, COMPONENTS):
         for tilt in (0.0, 20.0):
@@ -202,10 +202,11 @@ def plot_forces(rows: list[dict], path: Path, curve: dict | None = None, bands: 
         ax.set_xlabel("sweep angle (deg)")
         ax.set_ylabel("force (N)")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=6.5)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=7, frameon=False)
     fig.suptitle(title or "Forces on the disc against sweep (67 mm, 2 km/h)")
     # fixed margins rather than tight_layout, which renders the figure once more (cold-start time)
-    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.13, top=0.84, wspace=0.3)
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.24, top=0.88, wspace=0.3)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
