@@ -68,10 +68,13 @@ def main() -> None:
             shutil.copy2(ROOT / f, dst)
     for so in (ROOT / "python" / "discforce").glob("_core*.so"):  # the built extension, if any
         shutil.copy2(so, work / "python" / "discforce" / so.name)
+    # no bytecode: a mutant of the same length written within the second would reuse a stale .pyc
     env = os.environ | {"PYTHONPATH": str(work / "python"), "DISCFORCE_CACHE_DIR": str(work / ".factor-cache"),
-                        "MPLBACKEND": "Agg"}
+                        "MPLBACKEND": "Agg", "PYTHONDONTWRITEBYTECODE": "1"}
     paths = ",".join(f"python/discforce/analytical/{m}" for m in args.modules.split(","))
-    runner = f"{sys.executable} -m pytest -x -q -p no:cacheprovider " + " ".join(TESTS)
+    # mutmut 2 counts only exit code 1 as "killed"; a mutant that breaks the import makes pytest exit
+    # with 2 (collection error), so every failure is mapped to 1
+    runner = f"bash -c '{sys.executable} -m pytest -x -q -p no:cacheprovider {' '.join(TESTS)} || exit 1'"
     subprocess.run([mutmut, "run", "--paths-to-mutate", paths, "--runner", runner, "--tests-dir", "tests",
                     "--no-progress"], cwd=work, env=env)
     results = subprocess.run([mutmut, "results"], cwd=work, env=env, capture_output=True, text=True).stdout
