@@ -51,7 +51,7 @@ def _primitives(r, c):
 
 
 @pytest.mark.parametrize("tilt", [0.0, 20.0])
-@pytest.mark.parametrize("side", ["leading", "trailing"])
+@pytest.mark.parametrize("side", ["leading", "trailing", "leading part", "trailing part", "across"])
 def test_point_of_action_over_a_one_sided_chord_matches_closed_forms(tilt, side):
     """eqs. 1-8 over one half of the chord: P = A_1 int d^2 + A_lin int d, a_x = (A_1 int l d^2 +
     A_lin int l d)/P, b_z = ((A_2+A_3+A_4)/2 int d^2 + 2/3 A_1 int d^3 + 2/3 A_5 int d^2)/P with
@@ -61,7 +61,8 @@ def test_point_of_action_over_a_one_sided_chord_matches_closed_forms(tilt, side)
     h = D / math.cos(a_t)
     c = R - h
     L = sec.chord
-    lo, hi = (0.0, L / 2) if side == "leading" else (-L / 2, 0.0)
+    lo, hi = {"leading": (0.0, L / 2), "trailing": (-L / 2, 0.0), "leading part": (0.03, L / 2),
+              "trailing part": (-L / 2, -0.05), "across": (-0.04, L / 2)}[side]
     A = (2.0e4, 7.0e4, 3.0e3, 1.5e3, 800.0)  # distinct magnitudes so that a swapped term shows
     t = integrate(sec, lo, hi, A)
     prims = _primitives(R, c)
@@ -77,9 +78,19 @@ def test_point_of_action_over_a_one_sided_chord_matches_closed_forms(tilt, side)
     assert t.P == pytest.approx(P, rel=1e-10)
     assert t.a_x == pytest.approx(a_x, rel=1e-10)
     assert t.b_z == pytest.approx(b_z, rel=1e-10)
-    assert (t.a_x > 0) == (side == "leading")  # signed: + towards the leading end
+    assert (t.a_x > 0) == side.startswith(("leading", "across"))  # signed: + towards the leading end
     assert 0 < t.b_z < D
     assert t.face_area == pytest.approx(I_s, rel=1e-10)  # in-plane area is the integral of s
+
+
+def test_an_empty_chord_interval_carries_nothing():
+    sec = DiscSection(R, D, 0.0)
+    t = integrate(sec, 0.05, 0.05, (2.0e4, 7.0e4, 3.0e3, 1.5e3, 800.0))
+    assert t.P == 0.0 and t.face_area == 0.0 and t.a_x == pytest.approx(0.05)
+    from discforce.analytical.element_integration import gauss
+
+    assert gauss(lambda l: 1.0 + 0.0 * l, 0.1, 0.1) == 0.0
+    assert gauss(lambda l: 1.0 + 0.0 * l, 0.2, 0.1) == 0.0
 
 
 # ---------------------------------------------------------------------------------------------
