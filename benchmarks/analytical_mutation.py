@@ -29,6 +29,16 @@ TESTS = ("tests/test_analytical_paper_regression.py", "tests/test_analytical_pap
          "tests/test_disc_model.py", "tests/test_analytical_full_mode.py", "tests/test_disc_geometry.py")
 
 
+def _counts(work: Path) -> dict:
+    import sqlite3
+
+    try:
+        con = sqlite3.connect(work / ".mutmut-cache")
+        return dict(con.execute("select status, count(*) from Mutant group by status").fetchall())
+    except sqlite3.Error:
+        return {}
+
+
 def survivors(results: str) -> list[int]:
     """Mutant ids listed under "Survived" in ``mutmut results`` (ids and ranges such as 12-14)."""
     if "Survived" not in results:
@@ -68,20 +78,31 @@ def main() -> None:
             shutil.copy2(ROOT / f, dst)
     for so in (ROOT / "python" / "discforce").glob("_core*.so"):  # the built extension, if any
         shutil.copy2(so, work / "python" / "discforce" / so.name)
+    # mutmut 2 counts only exit code 1 as "killed"; a mutant that breaks the import makes pytest exit
+    # with 2 (collection error), so every failure is mapped to 1.
     # no bytecode: a mutant of the same length written within the second would reuse a stale .pyc
     env = os.environ | {"PYTHONPATH": str(work / "python"), "DISCFORCE_CACHE_DIR": str(work / ".factor-cache"),
                         "MPLBACKEND": "Agg", "PYTHONDONTWRITEBYTECODE": "1"}
-    paths = ",".join(f"python/discforce/analytical/{m}" for m in args.modules.split(","))
-    # mutmut 2 counts only exit code 1 as "killed"; a mutant that breaks the import makes pytest exit
-    # with 2 (collection error), so every failure is mapped to 1
+    # one mutmut run per module, each with its own cache: a crash of mutmut 2.5 on one file
+    # ("Mutant.line is required") then costs that file only
     runner = f"bash -c '{sys.executable} -m pytest -x -q -p no:cacheprovider {' '.join(TESTS)} || exit 1'"
-    subprocess.run([mutmut, "run", "--paths-to-mutate", paths, "--runner", runner, "--tests-dir", "tests",
-                    "--no-progress"], cwd=work, env=env)
-    results = subprocess.run([mutmut, "results"], cwd=work, env=env, capture_output=True, text=True).stdout
-    lines = [results]
-    for i in survivors(results):
-        lines.append(subprocess.run([mutmut, "show", str(i)], cwd=work, env=env, capture_output=True,
-                                    text=True).stdout)
+    lines = []
+    for m in args.modules.split(","):
+        cache = work / ".mutmut-cache"
+        cache.unlink(missing_ok=True)
+        run = subprocess.run([mutmut, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}",
+                              "--runner", runner, "--tests-dir", "tests", "--no-progress"],
+                             cwd=work, env=env, capture_output=True, text=True)
+        results = subprocess.run([mutmut, "results"], cwd=work, env=env, capture_output=True, text=True).stdout
+        counts = _counts(work)
+        crashed = "Traceback" in run.stderr or "Traceback" in run.stdout
+        head = f"==== {m}: {counts}" + (" (mutmut stopped with an error part-way)" if crashed else "")
+        print(head, flush=True)
+        lines.append(head)
+        for i in survivors(results):
+            lines.append(subprocess.run([mutmut, "show", str(i)], cwd=work, env=env, capture_output=True,
+                                        text=True).stdout)
+        shutil.copy2(cache, work / f".mutmut-cache-{m}") if cache.exists() else None
     text = "\n".join(lines)
     args.out.write_text(text)
     print(text)
