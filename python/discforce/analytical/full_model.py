@@ -89,7 +89,8 @@ def evaluate(s: FullSetup, omega) -> dict:
             A = A + q * s.N_q[:, None]
         return A
 
-    face = face_reaction(s.sec, l0, l1, s.A1, uniform, s.A5, s.soil["delta"], s.soil["c_a"], s.frame, s.k,
+    adhesion = s.soil["c_a"] if o.adhesion_force else 0.0 * s.soil["c_a"]
+    face = face_reaction(s.sec, l0, l1, s.A1, uniform, s.A5, s.soil["delta"], adhesion, s.frame, s.k,
                          s.speed, s.sweep, omega, exact=o.exact_slip, shear_K=o.shear_deformation)
     terms = {"face": face}
     S = len(s.sweep)

@@ -263,6 +263,9 @@ def write_report(out: Path, options: Options, soil_name="sandy-loam-ttt", ranges
         "rows": rows, "stated_effects": stated_effects(rows), "rpm_comparison": rpm_comparison(rows),
         "rpm_trend": rpm_trend(rows), "noise_floor_N": NOISE_FLOOR_N,
     }
+    if options.mode == "full" and options.factors == "curved":
+        # paper mode and full mode side by side, and the term that moved each effect most
+        summary["attribution"] = effect_attribution(soil_name)
     bands = None
     if ranges is not None:
         from discforce.analytical.uncertainty import predict_bands
