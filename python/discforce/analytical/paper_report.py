@@ -211,10 +211,11 @@ def plot_forces(rows: list[dict], path: Path, curve: dict | None = None, bands: 
     plt.close(fig)
 
 
-def effect_attribution(soil="sandy-loam-ttt") -> list[dict]:
-    """Every stated effect for paper mode and full mode, and which full-mode term moved it: the change
-    of the model's value when that one term is switched back to the paper's (leave one out)."""
-    full = Options(mode="full")
+def effect_attribution(soil="sandy-loam-ttt", full: Options | None = None) -> list[dict]:
+    """Every stated effect for paper mode and full mode (``full``, default ``Options(mode="full")``),
+    and which full-mode term moved it: the change of the model's value when that one term is switched
+    back to the paper's (leave one out)."""
+    full = full or Options(mode="full")
     variants = {
         "exact slip": full.replace(exact_slip=False),
         "slip rule": full.replace(active_rule="sine"),
@@ -265,7 +266,7 @@ def write_report(out: Path, options: Options, soil_name="sandy-loam-ttt", ranges
     }
     if options.mode == "full" and options.factors == "curved":
         # paper mode and full mode side by side, and the term that moved each effect most
-        summary["attribution"] = effect_attribution(soil_name)
+        summary["attribution"] = effect_attribution(soil_name, options)
     bands = None
     if ranges is not None:
         from discforce.analytical.uncertainty import predict_bands
