@@ -238,3 +238,19 @@ def test_active_length_reaches_the_model():
     """The rule's L_a is the one integrated: at sweep 30 deg, L_a/L = 0.75."""
     p = predict(Operation(sweep=30, tilt=0, rpm=20), SOIL)
     assert p.active_length_m / p.chord_m == pytest.approx(0.75, rel=1e-12)
+
+
+@pytest.mark.parametrize("sweep", [6, 26, 45])
+@pytest.mark.parametrize("tilt", [0, 20])
+def test_paper_mode_free_spin_rolls_the_point_of_action(sweep, tilt):
+    """Why paper mode's free rpm rises with tilt: with one friction direction at B, zero torque needs
+    the in-plane friction along OB, which eqs. 10-18 give when B rolls without slip along the trace,
+    Omega |OB| = V cos(beta); |OB| shrinks with tilt (B at a fixed vertical depth, the centre nearer the
+    surface in the tilted plane). Exact only as delta -> 0 (eqs. 17-18 scale angles, not tangents):
+    within 0.5 % here (0.45 % at 6 deg seen)."""
+    p = predict(Operation(sweep=sweep, tilt=tilt, predict_rotation=True), SOIL, None, Options(adhesion_force=False))
+    a = math.radians(tilt)
+    AO = R - D / math.cos(a) + p.b_z_m / math.cos(a)
+    OB = math.hypot(p.a_x_m, AO)
+    omega = p.rpm * 2 * math.pi / 60
+    assert omega * OB == pytest.approx(V * math.cos(math.radians(sweep)), rel=5e-3)
