@@ -80,6 +80,12 @@ def test_slip_rule_at_intermediate_sweeps(sweep):
     assert p.active_length_m == pytest.approx(sec.chord / 2 + min(sec.chord / 2, k / omega), rel=2e-2)
     l0, l1 = slip_active_interval(np.array([k]), np.array([omega]), np.array([sec.chord]))
     assert l1[0] - l0[0] == pytest.approx(sec.chord / 2 + min(sec.chord / 2, k / omega), rel=1e-14)
+    # a slow spin (k/Omega still inside the chord) and a backward spin (active from the trailing end)
+    for om in (0.5, -0.5, -2.0):
+        l0, l1 = slip_active_interval(np.array([0.02]), np.array([om]), np.array([sec.chord]))
+        cut = -0.02 / om
+        want = (max(-sec.chord / 2, cut), sec.chord / 2) if om > 0 else (-sec.chord / 2, min(sec.chord / 2, cut))
+        assert (l0[0], l1[0]) == pytest.approx(want, rel=1e-14)
     # limits: no spin, the whole chord; no slide (sweep -> 0), half of it
     l0, l1 = slip_active_interval(np.array([k, 0.0]), np.array([0.0, omega]), np.array([sec.chord] * 2))
     assert (l1 - l0) == pytest.approx([sec.chord, sec.chord / 2])

@@ -47,16 +47,11 @@ def wedge_slide(speed, sweep, tilt, rupture_angle):
     return speed * np.sin(sweep) * np.sin(rupture_angle) / np.cos(rupture_angle - tilt)
 
 
-def land_slide(speed, sweep, tilt):
-    """V sin(beta) sin(alpha_t): the same for soil at rest (behind the disc)."""
-    return speed * np.sin(sweep) * np.sin(tilt)
-
-
 def slip(k_u, speed, sweep, omega, l, y):
     """(v_t, v_u): in-plane velocity of the soil relative to the disc at X = l t - y u.
 
     k_u: the soil's own in-plane slide along u relative to a disc that does not turn
-    (:func:`wedge_slide` ahead of the face, :func:`land_slide` behind it). Arrays broadcast.
+    (:func:`wedge_slide` ahead of the face; V sin(beta) sin(alpha_t) behind it). Arrays broadcast.
     """
     return omega * y - speed * np.cos(sweep), k_u + omega * l
 
