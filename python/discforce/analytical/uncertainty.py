@@ -95,12 +95,10 @@ class SoilRanges:
 
 
 def _si(field: str, value, where: str) -> float:
-    """A value in the units of Soil.<field>, as SI."""
-    probe = validate(Soil, {field: value}, where=where) if field not in ("delta",) else None
-    if probe is not None:
-        return float(getattr(probe, field))
-    # delta is checked against phi; read it alone with phi at its upper limit
-    return float(validate(Soil, {"phi": "49.9 deg", "delta": value}, where=where).delta)
+    """A value in the units of Soil.<field>, as SI (checked against the field's range alone: delta is
+    read with phi at its upper limit, phi with delta = 0; delta <= phi is checked over the ranges)."""
+    extra = {"phi": "49.9 deg"} if field == "delta" else {"delta": "0 deg"} if field == "phi" else {}
+    return float(getattr(validate(Soil, {**extra, field: value}, where=where), field))
 
 
 def load_ranges(path: str | Path) -> SoilRanges:
