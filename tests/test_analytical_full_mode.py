@@ -383,18 +383,20 @@ def test_shear_mobilisation_lowers_the_face_friction():
 # The vectorised paper mode is the scalar one
 # ---------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("mode", ["paper", "vector"])
-def test_vectorised_paper_mode_equals_scalar(mode):
+@pytest.mark.parametrize("mode,extra", [("paper", {}), ("vector", {}), ("paper", {"active_ratio": 0.8}),
+                                        ("paper", {"rupture_ratio_m": 2.0}), ("paper", {"factors": "planar"})])
+def test_vectorised_paper_mode_equals_scalar(mode, extra):
     rng = np.random.default_rng(7)
     sweeps = np.concatenate([[6, 26, 45, 90], rng.uniform(3, 90, 6)])
     tilts = np.concatenate([[0, 20, 20, 0], rng.choice([0.0, 20.0, -10.0], 6)])
     rpm = np.concatenate([[np.nan] * 4, rng.uniform(5, 30, 3), [np.nan] * 3])
-    opts = Options(mode=mode)
+    opts = Options(mode=mode, **extra)
     p = predict_many(sweeps, tilts, rpm=rpm, soil=SOIL, options=opts)
     for i in range(len(sweeps)):
         kw = {} if np.isnan(rpm[i]) else {"rpm": float(rpm[i])}
         q = predict(Operation(sweep=float(sweeps[i]), tilt=float(tilts[i]), **kw), SOIL, None, opts)
-        assert p.rpm_source[i] == q.rpm_source
+        assert p.rpm_source[i] == q.rpm_source and p.active_rule == q.active_rule
+        assert p.active_length_m[i] == pytest.approx(q.active_length_m, rel=1e-12)
         # predicted spins: bisection vs brentq to 1e-10 relative; given spins: round-off
         for k in ("draught_N", "vertical_N", "side_N", "rpm"):
             assert getattr(p, k)[i] == pytest.approx(getattr(q, k), rel=1e-7, abs=1e-7), (i, k)
