@@ -417,3 +417,25 @@ def test_full_mode_is_deterministic():
     a = predict_many(np.linspace(5, 90, 7), 10.0, soil=SOIL, options=FULL)
     b = predict_many(np.linspace(5, 90, 7), 10.0, soil=SOIL, options=FULL)
     assert np.array_equal(a.draught_N, b.draught_N) and np.array_equal(a.rpm, b.rpm)
+
+
+def test_a_frictionless_soil_keeps_adhesion_up_the_face():
+    """delta = 0: no friction, so the in-plane direction is undefined; adhesion acts up the face (u),
+    the wide blade's direction, and nothing is NaN."""
+    soil = Soil(bulk_density=1860, cohesion=9000, adhesion=3700, phi=35, delta=0)
+    for mode in ("paper", "vector", "full"):
+        p = predict(Operation(sweep=90, tilt=0), soil, None, Options(mode=mode))
+        P = p.P_N
+        assert math.isfinite(p.vertical_N) and p.draught_N == pytest.approx(P, rel=1e-6)
+        A = DiscSection(R, D, 0.0).segment_area()
+        if mode != "full":  # full mode adds the heap's surcharge to P but the same adhesion
+            assert p.vertical_N == pytest.approx(SOIL.adhesion * A, rel=1e-6)
+
+
+def test_unknown_friction_mode_is_refused():
+    from discforce.analytical.rotation import Kinematics, resultant_direction
+
+    t, n, u = frame(0.5, 0.0)
+    kin = Kinematics(V, 0.5, 0.0, R, math.pi / 2, 0.3, t, n, u)
+    with pytest.raises(ValueError, match="mode must be 'paper' or 'vector'"):
+        resultant_direction(kin, -0.2 * u, 1.0, 0.4, "sideways")
