@@ -9,6 +9,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from scipy.integrate import quad
 
@@ -254,3 +255,57 @@ def test_paper_mode_free_spin_rolls_the_point_of_action(sweep, tilt):
     OB = math.hypot(p.a_x_m, AO)
     omega = p.rpm * 2 * math.pi / 60
     assert omega * OB == pytest.approx(V * math.cos(math.radians(sweep)), rel=5e-3)
+
+
+def test_surcharge_and_accumulation_add_q_N_q_over_the_active_chord():
+    """eq. 3: a surcharge q adds q N_q integral of d_i dl to P (curved factors do not depend on q);
+    the paper-mode accumulation option adds q_acc = k_acc gamma d sin(beta) the same way."""
+    sweep, tilt = 45.0, 20.0
+    a = math.radians(tilt)
+    sec = DiscSection(R, D, a)
+    L = sec.chord
+    La = L * (1 + math.sin(math.radians(sweep))) / 2
+    I_d = integrate(sec, L / 2 - La, L / 2, (0.0, 1.0, 0.0, 0.0, 0.0)).P_c  # integral of d_i
+    N_q = factors(SOIL.phi, SOIL.delta, math.pi / 2 - a).N_q
+    base = predict(Operation(sweep=sweep, tilt=tilt, rpm=17.07), SOIL)
+    q = 2000.0
+    loaded = predict(Operation(sweep=sweep, tilt=tilt, rpm=17.07), SOIL.replace(surcharge=q))
+    assert loaded.P_N - base.P_N == pytest.approx(q * N_q * I_d, rel=1e-9)
+    acc = predict(Operation(sweep=sweep, tilt=tilt, rpm=17.07), SOIL, None, Options(accumulation=True))
+    q_acc = 0.5 * SOIL.unit_weight * D * math.sin(math.radians(sweep))
+    assert acc.P_N - base.P_N == pytest.approx(q_acc * N_q * I_d, rel=1e-9)
+
+
+def test_scrubbing_force_is_normal_plus_friction_along_the_wall_slide():
+    """The scrubbing term: N_s along +n and tan(delta) N_s along the slot wall's slide over the back face
+    (the wall at rest: minus the disc point's in-plane velocity at the term's centroid C)."""
+    from discforce.analytical.disc_geometry import frame
+    from discforce.analytical.scrubbing import jaky_k0, scrub_normal_force
+
+    sweep, rpm = 6.0, 24.22
+    b = math.radians(sweep)
+    base = predict(Operation(sweep=sweep), SOIL)
+    scrub = predict(Operation(sweep=sweep), SOIL, None, Options(scrubbing=True))
+    F = np.array([-(scrub.draught_N - base.draught_N), -(scrub.side_N - base.side_N), scrub.vertical_N - base.vertical_N])
+    sec = DiscSection(R, D, 0.0)
+    N_s, l_c, z_c = scrub_normal_force(sec, -sec.chord / 2, sec.chord / 2 - base.active_length_m,
+                                       SOIL.unit_weight, jaky_k0(SOIL.phi))
+    t, n, u = frame(b, 0.0)
+    assert F @ n == pytest.approx(N_s, rel=1e-9)
+    omega = rpm * 2 * math.pi / 60
+    y = R - D + z_c  # C below the centre
+    slide = -(V * math.cos(b) - omega * y) * t + (omega * l_c) * u  # minus the disc point: n x X = -l u - y t
+    slide /= np.linalg.norm(slide)
+    assert F - N_s * n == pytest.approx(math.tan(SOIL.delta) * N_s * slide, rel=1e-6, abs=1e-9)
+
+
+def test_depth_limits_name_the_field():
+    from discforce.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="depth.*diameter"):
+        predict(Operation(sweep=30, depth=0.46), SOIL)
+    with pytest.raises(ConfigError, match="depth.*in-plane depth"):
+        predict(Operation(sweep=30, depth=0.44, tilt=20), SOIL)  # 0.44 / cos 20 = 0.468 m > 0.46 m
+    with pytest.raises(ConfigError, match="rotation.*one of rpm, speed_ratio"):
+        predict(Operation(sweep=30, rpm=10, speed_ratio=1.0), SOIL)
+    predict(Operation(sweep=30, depth=0.43, tilt=20), SOIL)  # 0.458 m: allowed
