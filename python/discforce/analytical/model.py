@@ -153,23 +153,27 @@ def predict_spin(s: _Setup, bearing_torque: float = 0.0) -> float:
 
 
 def _bisect(g, a: float, b: float) -> float:
-    """Root of g between a and b (g(a) g(b) < 0) by bisection to 1e-12 relative.
+    """Root of g between a and b (g(a) g(b) < 0): regula falsi with the Illinois modification, kept
+    bracketed, to 1e-12 relative.
 
     Written here rather than scipy.optimize.brentq: importing scipy.optimize costs about 0.5 s of a
-    cold start, and 45 halvings of a 20 microsecond function cost 1 ms."""
-    ga = g(a)
+    cold start, and a bracketed secant of a 20 microsecond function costs well under 1 ms."""
+    ga, gb = g(a), g(b)
     for _ in range(200):
-        m = 0.5 * (a + b)
-        gm = g(m)
-        if gm == 0.0:
-            return m
-        if (gm > 0) == (ga > 0):
-            a, ga = m, gm
+        c = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+        if not min(a, b) < c < max(a, b):
+            c = 0.5 * (a + b)
+        gc = g(c)
+        if gc == 0.0:
+            return c
+        if (gc > 0) != (gb > 0):
+            a, ga = b, gb
         else:
-            b = m
+            ga *= 0.5  # Illinois: halve the end kept twice
+        b, gb = c, gc
         if abs(b - a) <= 1e-12 * max(abs(a), abs(b)):
             break
-    return 0.5 * (a + b)
+    return b
 
 
 def predict(operation: Operation | None = None, soil: Soil | None = None, disc: Disc | None = None,

@@ -226,17 +226,20 @@ def _paper_spin(s: _PaperSetup) -> np.ndarray:
         hi = np.where(grow, 2.0 * hi, hi)
         ghi = np.where(grow, g(hi), ghi)
     ok = moving & (ghi * g0 < 0)
-    a, b = np.zeros_like(V), hi
-    ga = g0
+    # regula falsi with the Illinois modification, bracketed, to 1e-12 relative (all settings at once)
+    a, ga, b, gb = np.zeros_like(V), g0, np.where(ok, hi, 0.0), np.where(ok, ghi, 0.0)
     for _ in range(200):
-        m = 0.5 * (a + b)
-        gm = g(m)
-        left = gm * ga > 0
-        a, ga = np.where(left, m, a), np.where(left, gm, ga)
-        b = np.where(left, b, m)
-        if np.all(np.abs(b - a) <= 1e-12 + 1e-12 * np.abs(b)):
+        denom = np.where(gb != ga, gb - ga, 1.0)
+        c = np.where(gb != ga, b - gb * (b - a) / denom, 0.5 * (a + b))
+        lo, up = np.minimum(a, b), np.maximum(a, b)
+        c = np.where((c > lo) & (c < up), c, 0.5 * (a + b))
+        gc = np.where(ok, g(np.where(ok, c, 0.0)), 0.0)
+        flip = (gc > 0) != (gb > 0)
+        a, ga = np.where(flip, b, a), np.where(flip, gb, 0.5 * ga)
+        b, gb = np.where(ok, c, b), np.where(ok, gc, gb)
+        if np.all(~ok | (gb == 0) | (np.abs(b - a) <= 1e-12 * np.maximum(np.abs(a), np.abs(b)))):
             break
-    return np.where(ok, 0.5 * (a + b), 0.0)
+    return np.where(ok, b, 0.0)
 
 
 # ---------------------------------------------------------------------------------------------
