@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import typer
 
-from discforce.cli import analytical, dem, paper, repose, validate
+from discforce.cli import analytical, dem, paper, repose, study, validate
 from discforce.errors import ConfigError
 
 app = typer.Typer(
@@ -19,7 +19,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-for _module in (analytical, paper, validate):
+for _module in (analytical, paper, validate, study):
     _module.commands.register(app)
 _dem_app = typer.Typer(no_args_is_help=True, help="DEM scenarios: soil-bin bed, disc run, resume, angle of repose.")
 dem.commands.register(_dem_app)

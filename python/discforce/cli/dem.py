@@ -116,14 +116,30 @@ def run_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+    engine: str = typer.Option("discforce", "--engine", help="discforce (this package's engine) or liggghts "
+                               "(LIGGGHTS 3.8 under mpirun: discforce.study.liggghts_run)."),
+    np_: int = typer.Option(1, "--np", help="MPI ranks for --engine liggghts."),
+    export: Optional[Path] = typer.Option(None, "--export", help="Folder for the LIGGGHTS deck, data file and "
+                                          "STL (default OUT/liggghts)."),
 ) -> None:
     """Tow a disc through a bed; log forces, snapshots; write the steady-state summary."""
     from discforce.dem.scenarios.disc_run import start_run
+    from discforce.errors import ConfigError
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
-    s = _guard(lambda: start_run(config, folder, rotation=rotation, bed=bed, overwrite=overwrite,
-                                 show=_show(json_out)), folder)
+    if engine == "liggghts":
+        from discforce.study.liggghts_run import start_liggghts_run
+
+        if rotation is not None:
+            raise ConfigError("--rotation", rotation, "set the rotation in the config for --engine liggghts")
+        s = _guard(lambda: start_liggghts_run(config, folder, np_=np_, export=export, bed=bed,
+                                              overwrite=overwrite, show=_show(json_out)), folder)
+    elif engine != "discforce":
+        raise ConfigError("--engine", engine, "discforce or liggghts")
+    else:
+        s = _guard(lambda: start_run(config, folder, rotation=rotation, bed=bed, overwrite=overwrite,
+                                     show=_show(json_out)), folder)
     if json_out:
         typer.echo(json.dumps(s, indent=2))
     else:

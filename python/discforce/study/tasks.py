@@ -1,0 +1,225 @@
+"""One task of a study: a chunk of analytical settings, or one DEM setting; each gives rows of the table.
+
+A task never raises for a setting that fails: the setting's row carries ``status = "error"`` and the
+message, and the other settings go on. Rows hold the inputs (:meth:`Setting.inputs`), the outputs, the
+software version and the engine that computed them (:mod:`discforce.study.results`).
+
+**Analytical settings** go through :func:`predict_settings`, the one place that maps a chunk of
+settings to forces. It calls the scalar :func:`discforce.analytical.predict` per setting today (about
+0.3 ms per setting with the passive failure factors cached per soil and rake, 1.6 ms when the rpm is
+predicted by torque balance); a vectorised prediction over arrays of settings replaces its body alone.
+
+**DEM settings** write the study's disc-run config with the setting applied (sweep, tilt, depth,
+speed, rotation, soil contact parameters) into ``OUT/runs/<setting id>/``; a run folder left by a killed
+study is resumed from its last checkpoint (our engine) rather than started again.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import os
+import socket
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+from discforce import __version__
+from discforce.errors import DiscforceError
+from discforce.study.plan import DEM_SOIL_DEFAULT, Setting
+
+__all__ = ["predict_settings", "analytical_task", "dem_task", "error_rows", "dem_config_for", "toml_text"]
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _worker() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _base_row(s: Setting, model: str, options: dict[str, Any]) -> dict[str, Any]:
+    return {**s.inputs(), "model": model, "options": json.dumps(options, sort_keys=True),
+            "discforce_version": __version__, "worker": _worker(), "finished_at": _now()}
+
+
+def error_rows(settings: Sequence[Setting], model: str, options: dict[str, Any], message: str) -> list[dict]:
+    """Rows for settings whose task failed as a whole (a lost worker, an unexpected exception)."""
+    return [{**_base_row(s, model, options), "status": "error", "error": message} for s in settings]
+
+
+# ---------------------------------------------------------------- analytical
+
+
+def _operation(s: Setting):
+    from discforce.analytical import Operation
+
+    kw: dict[str, Any] = {"sweep": s.sweep_deg, "tilt": s.tilt_deg, "depth": s.depth_m, "speed": s.speed_m_s}
+    if s.rpm_rule == "predict":
+        kw["predict_rotation"] = True
+    elif s.rpm_rule != "table4":
+        kw["rpm"] = float(s.rpm_rule)
+    return Operation(**kw)
+
+
+def predict_settings(settings: Sequence[Setting], options: dict[str, Any]) -> list[dict[str, Any] | Exception]:
+    """Forces for a chunk of analytical settings, in order: a dict of outputs, or the exception raised.
+
+    The vectorised analytical path of a study: today one scalar prediction per setting (module notes)."""
+    from discforce.analytical import Options, predict, soil_preset
+
+    opts = Options(**options)
+    soils: dict[str, Any] = {}
+    out: list[dict[str, Any] | Exception] = []
+    for s in settings:
+        try:
+            if s.soil not in soils:
+                soils[s.soil] = soil_preset(s.soil)
+            op = _operation(s)
+            if s.rpm_rule == "table4":
+                from discforce.data import table4_rpm
+
+                if table4_rpm(round(s.sweep_deg, 6), round(s.tilt_deg, 6)) is None:
+                    raise DiscforceError(f"rpm = table4: Table 4 has no rpm for sweep {s.sweep_deg:g} deg, "
+                                         f"tilt {s.tilt_deg:g} deg")
+            p = predict(op, soils[s.soil], options=opts)
+            out.append({"draught_N": p.draught_N, "vertical_N": p.vertical_N, "side_N": p.side_N,
+                        "resultant_N": p.resultant_N, "torque_Nm": p.torque_Nm, "rpm": p.rpm})
+        except Exception as exc:  # a failed setting is a row with its error (module notes)
+            out.append(exc)
+    return out
+
+
+def analytical_task(settings: Sequence[Setting], options: dict[str, Any]) -> list[dict[str, Any]]:
+    """Rows of a chunk of analytical settings."""
+    t0 = time.perf_counter()
+    results = predict_settings(settings, options)
+    each = (time.perf_counter() - t0) / max(len(settings), 1)
+    rows = []
+    for s, r in zip(settings, results):
+        row = {**_base_row(s, "analytical", options), "engine": f"analytical {__version__}", "elapsed_s": each}
+        if isinstance(r, Exception):
+            row.update(status="error", error=f"{type(r).__name__}: {r}")
+        else:
+            row.update(status="ok", **r)
+        rows.append(row)
+    return rows
+
+
+# ---------------------------------------------------------------- DEM
+
+
+def toml_text(data: dict[str, Any]) -> str:
+    """A TOML document of nested tables of numbers, strings, booleans and lists (enough for a scenario
+    config; tomllib reads TOML but does not write it, and no dependency is taken for this)."""
+
+    def value(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, float):
+            if not math.isfinite(v):
+                raise ValueError(f"no TOML form for {v!r}")
+            return repr(v)
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{json.dumps(k)} = {value(x)}" for k, x in v.items()) + " }"
+        raise ValueError(f"no TOML form for {v!r}")
+
+    lines: list[str] = []
+
+    def table(prefix: str, d: dict[str, Any]) -> None:
+        plain = {k: v for k, v in d.items() if not isinstance(v, dict)}
+        subs = {k: v for k, v in d.items() if isinstance(v, dict)}
+        if prefix:
+            lines.append(f"\n[{prefix}]")
+        for k, v in plain.items():
+            lines.append(f"{json.dumps(k)} = {value(v)}")
+        for k, v in subs.items():
+            table(f"{prefix}.{json.dumps(k)}" if prefix else json.dumps(k), v)
+
+    table("", data)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in extra.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def dem_config_for(s: Setting, base_config: str | Path) -> dict[str, Any]:
+    """The disc-run config of a setting: the base config with the setting applied (module notes)."""
+    from discforce.config.schema import load_toml
+    from discforce.errors import ConfigError
+
+    base = Path(base_config)
+    data = load_toml(base)
+    for key in ("bed_file", "disc_stl"):
+        if isinstance(data.get(key), str) and not Path(data[key]).is_absolute():
+            data[key] = str((base.parent / data[key]).resolve())
+    data.update(sweep=s.sweep_deg, tilt=s.tilt_deg, depth=s.depth_m, speed=s.speed_m_s)
+    if s.rpm_rule == "predict":
+        data["rotation"] = {"mode": "free"}
+    elif s.rpm_rule == "table4":
+        data["rotation"] = {"mode": "prescribed"}
+    else:
+        data["rotation"] = {"mode": "prescribed", "rpm": float(s.rpm_rule)}
+    if s.soil != DEM_SOIL_DEFAULT:
+        soil = load_toml(s.soil)
+        contact = soil.get("contact")
+        if not isinstance(contact, dict):
+            raise ConfigError("soil", s.soil, "a DEM soil file holds a [contact] table (materials and pairs)")
+        if data.get("bed_file"):
+            raise ConfigError("soil", s.soil, "the base config uses a saved bed, whose materials are fixed")
+        data["bed"] = _merge(data.get("bed", {}), {"contact": contact})
+    return data
+
+
+def dem_task(s: Setting, options: dict[str, Any], out: str | Path, engine: str) -> list[dict[str, Any]]:
+    """The row of one DEM setting; ``engine`` "dem" (ours) or "dem-liggghts"."""
+    from discforce.dem import RunFolder, engine_version
+
+    t0 = time.perf_counter()
+    model = engine
+    row = _base_row(s, model, options)
+    run_dir = Path(out) / "runs" / s.id
+    row["run_dir"] = str(run_dir)
+    try:
+        cfg_file = Path(out) / "configs" / f"{s.id}.toml"
+        cfg_file.parent.mkdir(parents=True, exist_ok=True)
+        cfg_file.write_text(toml_text(dem_config_for(s, options["config"])))
+        if engine == "dem":
+            from discforce.dem import resume, start
+
+            folder = RunFolder(run_dir)
+            if folder.summary.is_file() or folder.has_checkpoint():
+                summary = resume(run_dir, show=False)
+            else:
+                summary = start(cfg_file, run_dir, overwrite=True, show=False)
+            row["engine"] = f"discforce-dem {engine_version()}"
+        else:
+            from discforce.study.liggghts_run import start_liggghts_run
+
+            summary = start_liggghts_run(cfg_file, run_dir, np_=int(options.get("np", 1)), overwrite=True,
+                                         show=False, relax_time=float(options.get("relax_time", 0.1)))
+            info = json.loads((run_dir / "run.json").read_text())
+            row["engine"] = f"LIGGGHTS {info.get('liggghts') or '3.8'}"
+        row.update(status="ok", draught_N=summary["draught_N"], vertical_N=summary["vertical_N"],
+                   side_N=summary["side_N"], torque_Nm=summary["torque_Nm"], rpm=summary["rpm"],
+                   draught_sd_N=summary["draught_sd_N"], vertical_sd_N=summary["vertical_sd_N"],
+                   side_sd_N=summary["side_sd_N"], window_samples=int(summary["window_samples"]),
+                   resultant_N=math.sqrt(summary["draught_N"] ** 2 + summary["vertical_N"] ** 2
+                                         + summary["side_N"] ** 2))
+    except Exception as exc:  # a failed setting is a row with its error
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}")
+    row["elapsed_s"] = time.perf_counter() - t0
+    row["finished_at"] = _now()
+    return [row]
