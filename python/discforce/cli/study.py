@@ -68,12 +68,12 @@ def optimise_cmd(
     against_sense: str = typer.Option("min", "--against-sense", help="min, max or abs: which way the second "
                                       "force is better."),
     analytical: bool = typer.Option(False, "--analytical", help="Also optimise the analytical model directly "
-                                    "within the study's ranges (scipy differential evolution + SLSQP)."),
+                                    "within the study's ranges (SLSQP from the table's best settings)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """The best setting of a study under constraints, with the trade-off figure."""
     from discforce.errors import ConfigError
-    from discforce.study.optimise import best_in_table, column_name, optimise_analytical, pareto_figure, \
+    from discforce.study.optimise import best_in_table, best_rows, column_name, optimise_analytical, pareto_figure, \
         parse_constraint
     from discforce.study.plan import load_study
     from discforce.study.results import RESULTS_NAME, read_results
@@ -104,7 +104,9 @@ def optimise_cmd(
                 bounds[k] = (min(vals), max(vals))
         fixed = {k: choice.row[k] for k in ("sweep_deg", "tilt_deg", "depth_m", "speed_m_s", "soil", "rpm_rule")
                  if k not in bounds}
-        m = optimise_analytical(bounds, fixed, plan.options, objective, cons, maximise=maximise is not None)
+        starts = [choice.row] + best_rows(table, objective, cons, 3, maximise=maximise is not None)[1:]
+        m = optimise_analytical(bounds, starts, fixed, plan.options, objective, cons,
+                                maximise=maximise is not None)
         result["analytical"] = {"variables": m.variables, "fixed": m.fixed, "outputs": m.outputs,
                                 "success": m.success, "message": m.message, "evaluations": m.evaluations}
     if json_out:

@@ -4,11 +4,12 @@
   and among them the one with the least (or greatest) objective. The trade-off figure
   (:func:`pareto_figure`) shows every row of the objective against a second force, the feasible ones
   marked, the Pareto front of the feasible rows (none of them is better in both) and the chosen point.
-* **Over the model** (:func:`optimise_analytical`): the sweep, tilt and depth axes of the study that are
-  ranges become continuous variables within their bounds (the others stay at the table's best
-  setting), searched by scipy's ``differential_evolution`` (seeded, so the same call gives the same
-  answer) with the constraints as ``NonlinearConstraint``, then polished by SLSQP from its best point
-  (not taken if the polish breaks a constraint).
+* **Over the model** (:func:`optimise_analytical`): the sweep, tilt and depth axes of the study that
+  vary become continuous variables within the study's bounds (the others stay at the table's best
+  setting). The grid has done the global search; scipy's SLSQP (constraints as inequalities, bounds
+  scaled to [0, 1], finite-difference gradients) refines from each of the table's few best feasible
+  settings, and the best feasible end point is kept (the start itself if no step improves on it). A
+  deterministic search: the same table gives the same answer.
 
 A constraint is ``"COLUMN OP VALUE"`` with OP one of ``>= <= > <``, e.g. ``"vertical_N >= -200"``;
 a column is named as in the table (``draught_N``), and ``draught``, ``vertical``, ``side`` are read as
@@ -28,12 +29,13 @@ import numpy as np
 
 from discforce.errors import ConfigError
 
-__all__ = ["Constraint", "parse_constraint", "column_name", "best_in_table", "pareto_front", "pareto_figure",
+__all__ = ["Constraint", "parse_constraint", "column_name", "best_in_table", "best_rows", "pareto_front", "pareto_figure",
            "optimise_analytical", "TableChoice", "ModelChoice"]
 
 _OPS: dict[str, Callable[[Any, Any], Any]] = {">=": operator.ge, "<=": operator.le, ">": operator.gt,
                                                "<": operator.lt}
 FORCES = ("draught_N", "vertical_N", "side_N", "resultant_N", "torque_Nm", "rpm")
+INPUTS = ("sweep_deg", "tilt_deg", "depth_m", "speed_m_s")
 
 
 def column_name(name: str) -> str:
@@ -108,6 +110,20 @@ def best_in_table(table, objective: str, constraints: Sequence[Constraint], maxi
     k = idx[np.argmax(y[idx])] if maximise else idx[np.argmin(y[idx])]
     row = {n: cols[n][k] for n in cols}
     return TableChoice(row, int(feasible.sum()), int(ok.sum()))
+
+
+def best_rows(table, objective: str, constraints: Sequence[Constraint], n: int,
+              maximise: bool = False) -> list[dict[str, Any]]:
+    """The ``n`` best feasible rows, best first."""
+    cols = _columns(table)
+    y = _numeric(cols[column_name(objective)], objective)
+    feasible = (cols["status"] == "ok") & np.isfinite(y)
+    for c in constraints:
+        x = _numeric(cols[c.column], c.column)
+        feasible &= np.isfinite(x) & c.holds(np.nan_to_num(x, nan=0.0))
+    idx = np.flatnonzero(feasible)
+    idx = idx[np.argsort(-y[idx] if maximise else y[idx], kind="stable")][:n]
+    return [{k: cols[k][i] for k in cols} for i in idx]
 
 
 def pareto_front(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -194,56 +210,70 @@ def _predict_one(values: dict[str, Any], options: dict[str, Any]) -> dict[str, f
     return r
 
 
-def optimise_analytical(bounds: dict[str, tuple[float, float]], fixed: dict[str, Any], options: dict[str, Any],
-                        objective: str, constraints: Sequence[Constraint], *, maximise: bool = False,
-                        seed: int = 1, maxiter: int = 60, popsize: int = 12) -> ModelChoice:
-    """The best continuous setting of the analytical model (module notes).
+def optimise_analytical(bounds: dict[str, tuple[float, float]], starts: Sequence[dict[str, float]],
+                        fixed: dict[str, Any], options: dict[str, Any], objective: str,
+                        constraints: Sequence[Constraint], *, maximise: bool = False) -> ModelChoice:
+    """The best continuous setting of the analytical model near the table's best (module notes).
 
-    ``bounds``: {"sweep_deg" | "tilt_deg" | "depth_m": (lo, hi)}; ``fixed``: the other inputs of a Setting."""
-    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
+    ``bounds``: {"sweep_deg" | "tilt_deg" | "depth_m": (lo, hi)}; ``starts``: start points (the table's best
+    feasible settings); ``fixed``: the other inputs of a Setting."""
+    from scipy.optimize import minimize
 
     names = list(bounds)
     if not names:
         raise ConfigError("grid", None, "the study has no sweep, tilt or depth range to optimise over")
     objective = column_name(objective)
     for name in [objective] + [c.column for c in constraints]:
-        if name not in FORCES:
-            raise ConfigError("column", name, f"the analytical model gives {', '.join(FORCES)}")
+        if name not in FORCES + INPUTS:
+            raise ConfigError("column", name, f"the analytical model gives {', '.join(FORCES)} "
+                              f"of the inputs {', '.join(INPUTS)}")
     sign = -1.0 if maximise else 1.0
+    lo = np.array([bounds[n][0] for n in names], dtype=float)
+    span = np.array([bounds[n][1] - bounds[n][0] for n in names], dtype=float)
     cache: dict[tuple, dict[str, float]] = {}
-    count = [0]
 
-    def outputs(z) -> dict[str, float]:
+    def outputs(u) -> dict[str, float]:
+        z = lo + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * span
         key = tuple(float(v) for v in z)
         if key not in cache:
-            count[0] += 1
+            inputs = {**fixed, **dict(zip(names, key))}
             try:
-                cache[key] = _predict_one({**fixed, **dict(zip(names, key))}, options)
+                cache[key] = {**inputs, **_predict_one(inputs, options)}
             except Exception:
-                cache[key] = {k: math.nan for k in FORCES}
+                cache[key] = {**inputs, **{k: math.nan for k in FORCES}}
         return cache[key]
 
     big = 1e12
 
-    def f(z):
-        v = outputs(z)[objective]
+    def f(u):
+        v = outputs(u)[objective]
         return sign * v if math.isfinite(v) else big
 
-    def g(z):
-        o = outputs(z)
+    def g(u):
+        o = outputs(u)
         return np.array([c.margin(o[c.column]) if math.isfinite(o[c.column]) else -big for c in constraints])
 
-    cons = [NonlinearConstraint(g, 0.0, np.inf)] if constraints else []
-    b = [bounds[n] for n in names]
-    res = differential_evolution(f, b, constraints=cons, seed=seed, maxiter=maxiter, popsize=popsize, tol=1e-6,
-                                 polish=False, updating="deferred")
-    best = np.asarray(res.x, dtype=float)
-    slsqp_cons = [{"type": "ineq", "fun": g}] if constraints else []
-    pol = minimize(f, best, method="SLSQP", bounds=b, constraints=slsqp_cons,
-                   options={"maxiter": 100, "ftol": 1e-9})
-    if pol.success and f(pol.x) <= f(best) and (not constraints or np.all(g(pol.x) >= -1e-6)):
-        best = np.asarray(pol.x, dtype=float)
-    out = outputs(best)
-    feasible = not constraints or bool(np.all(g(best) >= -1e-6))
-    return ModelChoice(dict(zip(names, (float(v) for v in best))), dict(fixed), dict(out),
-                       bool(feasible and math.isfinite(out[objective])), str(res.message), count[0])
+    def feasible(u) -> bool:
+        return not constraints or bool(np.all(g(u) >= -1e-6))
+
+    best_u, best_f, message = None, math.inf, "no start point"
+    for st in starts:
+        u0 = (np.array([float(st[n]) for n in names]) - lo) / np.where(span > 0, span, 1.0)
+        if feasible(u0) and f(u0) < best_f:
+            best_u, best_f, message = u0, f(u0), "start point (the table's best)"
+        # SLSQP works in units of order one: objective and constraint margins scaled by their size at the start
+        o0 = outputs(u0)
+        fs = max(abs(f(u0)), 1.0)
+        gs = np.array([max(abs(o0[c.column]) if math.isfinite(o0[c.column]) else 0.0, abs(c.value), 1.0)
+                       for c in constraints])
+        cons = [{"type": "ineq", "fun": lambda u: g(u) / gs}] if constraints else []
+        res = minimize(lambda u: f(u) / fs, u0, method="SLSQP", bounds=[(0.0, 1.0)] * len(names),
+                       constraints=cons, options={"maxiter": 100, "ftol": 1e-10, "eps": 1e-6})
+        if feasible(res.x) and f(res.x) < best_f:
+            best_u, best_f, message = np.asarray(res.x, dtype=float), f(res.x), str(res.message)
+    if best_u is None:
+        raise ConfigError("--subject-to", ", ".join(map(str, constraints)), "no feasible point found")
+    z = lo + np.clip(best_u, 0.0, 1.0) * span
+    out = {k: v for k, v in outputs(best_u).items() if k in FORCES}
+    return ModelChoice(dict(zip(names, (float(v) for v in z))), dict(fixed), out,
+                       bool(math.isfinite(out[objective])), message, len(cache))
