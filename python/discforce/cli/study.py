@@ -122,3 +122,32 @@ def optimise_cmd(
                    + ", ".join(f"{k} {_fmt(v)}" for k, v in a["variables"].items()) + "; "
                    + ", ".join(f"{k} {_fmt(a['outputs'][k])}" for k in ("draught_N", "vertical_N", "side_N", "rpm")))
     typer.echo(f"  figure: {fig}")
+
+
+@commands("cross-engine")
+def cross_engine_cmd(
+    config: Path = typer.Argument(..., help="A disc-run config (prescribed rpm)."),
+    bed: Path = typer.Option(..., "--bed", help="A saved bed (folder of 'discforce dem bed')."),
+    out: Path = typer.Option(Path("cross-engine"), "--out", help="Folder for both runs and comparison.json."),
+    np_: int = typer.Option(2, "--np", help="MPI ranks for LIGGGHTS."),
+    relax_time: float = typer.Option(0.1, "--relax-time", help="Relaxation of the exported bed in both "
+                                     "engines before the disc enters (s)."),
+    json_out: bool = typer.Option(False, "--json", help="Print comparison.json."),
+) -> None:
+    """One bed and disc on our engine and on LIGGGHTS 3.8, relaxed alike; steady forces side by side."""
+    from discforce.study.cross_engine import cross_engine_check
+
+    r = cross_engine_check(config, bed, out, np_=np_, relax_time=relax_time, show=not json_out)
+    if json_out:
+        echo_json(r)
+        return
+    a, b = r["discforce"], r["liggghts"]
+    typer.echo(f"cross-engine check in {out}: {r['bed']['particles']} particles, relaxed {relax_time:g} s "
+               f"(surface rise {1e3 * r['bed']['rise_discforce_m']:.2f} mm ours, "
+               f"{1e3 * r['bed']['rise_liggghts_m']:.2f} mm LIGGGHTS)")
+    typer.echo(f"  {'':9s} {'discforce':>18s} {'LIGGGHTS':>18s} {'difference':>22s}")
+    for k in ("draught", "vertical", "side"):
+        d = r["difference"][k]
+        typer.echo(f"  {k:9s} {a[k + '_N']:9.1f} +- {a[k + '_se_N']:5.1f} {b[k + '_N']:9.1f} +- {b[k + '_se_N']:5.1f}"
+                   f" {d['liggghts_minus_discforce_N']:+9.1f} N ({100 * d['relative']:+.0f} %, "
+                   f"{d['in_se']:+.1f} se)")

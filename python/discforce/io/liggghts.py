@@ -40,6 +40,7 @@ from typing import Sequence
 
 import numpy as np
 
+from discforce.config.constants import G
 from discforce.config.dem import ContactParams
 from discforce.errors import ConfigError
 
@@ -204,7 +205,7 @@ class DiscDeck:
     run_steps: int
     log_every: int
     skin: float
-    gravity: float = 9.81
+    gravity: float = G
     header: tuple[str, ...] = field(default_factory=tuple)
 
 

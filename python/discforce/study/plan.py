@@ -48,7 +48,8 @@ __all__ = ["AXES", "DemSection", "StudyConfig", "Setting", "StudyPlan", "load_st
 AXES = ("sweep", "tilt", "depth", "speed", "soil", "rpm")
 NUMERIC = ("sweep", "tilt", "depth", "speed")
 DEFAULTS = {"sweep": 26.0, "tilt": 0.0, "depth": "67 mm", "speed": "2 km/h", "soil": "sandy-loam-ttt",
-            "rpm": "predict"}  # the paper's setting (Operation's defaults), rotation predicted
+            "rpm": "predict"}  # analytical: the paper's setting (Operation's defaults), rotation predicted;
+# DEM: the base config's setting
 DEM_SOIL_DEFAULT = "default"
 
 
@@ -171,11 +172,21 @@ def _rpm_rule(value: Any, where: str) -> str:
     raise ConfigError(where, value, 'allowed: "predict", "table4", or an rpm 0 <= value <= 1000')
 
 
-def _canonical(raw: dict[str, Any], where: str, model: str, base_dir: Path) -> dict[str, Any]:
+def _dem_defaults(config: Path) -> dict[str, Any]:
+    """A DEM study's defaults: the base disc-run config's own setting."""
+    from discforce.config.dem import FreeRotation, load_scenario
+
+    cfg = load_scenario(config)
+    rpm = "predict" if isinstance(cfg.rotation, FreeRotation) else float(cfg.rotation.rpm)
+    return {"sweep": math.degrees(cfg.sweep), "tilt": math.degrees(cfg.tilt), "depth": cfg.depth,
+            "speed": cfg.speed, "soil": DEM_SOIL_DEFAULT, "rpm": rpm}
+
+
+def _canonical(raw: dict[str, Any], where: str, defaults: dict[str, Any], base_dir: Path) -> dict[str, Any]:
     unknown = sorted(set(raw) - set(AXES))
     if unknown:
         raise ConfigError(f"{where}.{unknown[0]}", raw[unknown[0]], f"unknown key: allowed {', '.join(AXES)}")
-    v = {**DEFAULTS, **({"soil": DEM_SOIL_DEFAULT} if model != "analytical" else {}), **raw}
+    v = {**defaults, **raw}
     # angles go through the Operation validator (degrees at the edge); the others to SI
     op = validate(Operation, {k: v[k] for k in NUMERIC}, where)
     soil = v["soil"]
@@ -218,10 +229,11 @@ def load_study(path: str | Path) -> StudyPlan:
         if not conf.is_file():
             raise ConfigError("dem.config", cfg.dem.config, "no such file")
         options = {"config": str(conf.resolve()), "np": cfg.dem.np, "relax_time": cfg.dem.relax_time}
+    defaults = DEFAULTS if cfg.model == "analytical" else _dem_defaults(Path(options["config"]))
     settings = []
     seen = set()
     for raw, where in _raw_settings(cfg):
-        c = _canonical(raw, where, cfg.model, base)
+        c = _canonical(raw, where, defaults, base)
         sid = setting_id(cfg.model, options, c)
         if sid in seen:
             continue  # a list naming one setting twice runs it once

@@ -59,7 +59,15 @@ def _operation(s: Setting):
     kw: dict[str, Any] = {"sweep": s.sweep_deg, "tilt": s.tilt_deg, "depth": s.depth_m, "speed": s.speed_m_s}
     if s.rpm_rule == "predict":
         kw["predict_rotation"] = True
-    elif s.rpm_rule != "table4":
+    elif s.rpm_rule == "table4":  # the measured rpm for the sweep and tilt, at any depth and speed
+        from discforce.data import table4_rpm
+
+        rpm = table4_rpm(round(s.sweep_deg, 6), round(s.tilt_deg, 6))
+        if rpm is None:
+            raise DiscforceError(f"rpm = table4: Table 4 has no rpm for sweep {s.sweep_deg:g} deg, "
+                                 f"tilt {s.tilt_deg:g} deg")
+        kw["rpm"] = rpm
+    else:
         kw["rpm"] = float(s.rpm_rule)
     return Operation(**kw)
 
@@ -78,12 +86,6 @@ def predict_settings(settings: Sequence[Setting], options: dict[str, Any]) -> li
             if s.soil not in soils:
                 soils[s.soil] = soil_preset(s.soil)
             op = _operation(s)
-            if s.rpm_rule == "table4":
-                from discforce.data import table4_rpm
-
-                if table4_rpm(round(s.sweep_deg, 6), round(s.tilt_deg, 6)) is None:
-                    raise DiscforceError(f"rpm = table4: Table 4 has no rpm for sweep {s.sweep_deg:g} deg, "
-                                         f"tilt {s.tilt_deg:g} deg")
             p = predict(op, soils[s.soil], options=opts)
             out.append({"draught_N": p.draught_N, "vertical_N": p.vertical_N, "side_N": p.side_N,
                         "resultant_N": p.resultant_N, "torque_Nm": p.torque_Nm, "rpm": p.rpm})
