@@ -301,3 +301,26 @@ def test_the_model_optimum_is_feasible_and_no_worse_than_the_grid(tmp_path):
     assert m.success
     assert m.variables["depth_m"] >= 0.06 - 1e-6 and m.outputs["side_N"] <= 600 + 1e-3
     assert m.outputs["draught_N"] <= ch.row["draught_N"] + 1e-9
+
+
+@pytest.mark.slow
+def test_a_dem_study_runs_each_setting_in_its_own_run_folder(tmp_path):
+    """Two tiny DEM settings (seconds each) and one that cannot run: two rows with the summary's
+    forces, one row with its error, and the run folders' summaries are the rows' numbers."""
+    import json
+
+    base = Path(__file__).resolve().parents[1] / "examples" / "tiny.toml"
+    text = (f'kind = "study"\nmodel = "dem"\n[dem]\nconfig = "{base}"\n'
+            '[[settings]]\nsweep = 45\n[[settings]]\nsweep = 30\nrpm = 40.0\n'
+            '[[settings]]\nsweep = 45\ndepth = "55 mm"\n')  # deeper than the tiny bin allows (60 mm less its disc)
+    rep = run_study(_study(tmp_path, text), tmp_path / "out", workers=1, show=False)
+    t = read_results(tmp_path / "out").to_pylist()
+    assert rep.computed == 3 and len(t) == 3
+    ok = [r for r in t if r["status"] == "ok"]
+    bad = [r for r in t if r["status"] != "ok"]
+    assert len(ok) == 2 and len(bad) == 1 and "depth" in bad[0]["error"]
+    for r in ok:
+        s = json.loads((Path(r["run_dir"]) / "summary.json").read_text())
+        assert r["draught_N"] == s["draught_N"] and r["rpm"] == pytest.approx(s["rpm"])
+        assert r["engine"].startswith("discforce-dem")
+    assert {round(r["rpm"], 6) for r in ok} == {46.9, 40.0}

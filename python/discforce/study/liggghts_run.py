@@ -83,8 +83,9 @@ def liggghts_command(np_: int, deck: str = lg.DECK_NAME, log: str = "log.liggght
     cmd = [mpirun]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-run-as-root")
-    # (not "-screen none": LIGGGHTS 3.8 crashes on the deck's first print without a screen)
-    cmd += ["--oversubscribe", "-np", str(int(np_)), exe, "-in", deck, "-log", log, "-echo", "none"]
+    # ranks yield the core while they wait (busy polling starves a shared or oversubscribed machine);
+    # not "-screen none": LIGGGHTS 3.8 crashes on the deck's first print without a screen
+    cmd += ["--oversubscribe", "--mca", "mpi_yield_when_idle", "1", "-np", str(int(np_)), exe, "-in", deck, "-log", log, "-echo", "none"]
     return cmd
 
 
