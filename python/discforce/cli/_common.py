@@ -7,6 +7,7 @@ registers them on the one ``app``; no module of the library imports this package
 from __future__ import annotations
 
 import json
+import os
 import math
 from pathlib import Path
 from typing import Any, Callable
@@ -57,11 +58,38 @@ def print_pairs(title: str, rows: list[tuple[str, str]]) -> None:
     Console().print(t)
 
 
-def show_progress(json_out: bool) -> bool:
-    """Progress on stderr: a live bar at a terminal, else a line every half minute (so a batch job's
-    log shows it); stdout stays the result alone."""
-    return True
-
-
 def default_out(config: Path) -> Path:
     return Path("dem-runs") / config.stem
+
+
+def output_folder(path: Path, option: str = "--out") -> Path:
+    """Create an output folder for a report; a file in the way or a folder that cannot be made is a
+    user mistake (one line, exit 2), not a traceback."""
+    from discforce.errors import ConfigError
+
+    if path.exists() and not path.is_dir():
+        raise ConfigError(option, str(path), "is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(option, str(path), f"cannot create the folder: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise ConfigError(option, str(path), "is not writable")
+    return path
+
+
+def threads_option():
+    return typer.Option(None, "--threads", help="Worker threads (default: the config's, else all cores; the "
+                        "results are the same for any number).")
+
+
+def use_threads(threads: int | None) -> None:
+    """Apply --threads to every run of this process (through $DISCFORCE_THREADS, read by the runner)."""
+    from discforce.dem.runner import THREADS_ENV
+    from discforce.errors import ConfigError
+
+    if threads is None:
+        return
+    if not 1 <= threads <= 4096:
+        raise ConfigError("--threads", threads, "allowed range 1 <= threads <= 4096")
+    os.environ[THREADS_ENV] = str(threads)

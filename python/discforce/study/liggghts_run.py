@@ -49,13 +49,14 @@ from discforce.dem.scenarios.disc_run import (
     RPM,
     SPIN_SIGN,
     RunPlan,
-    _validate_only,
+    config_with_overrides,
     disc_shape,
     load_run_config,
     matrix_from_quat,
     plan_run,
     summarize,
 )
+from discforce.config.schema import load_toml
 from discforce.errors import ConfigError, DiscforceError
 from discforce.io import liggghts as lg
 from discforce.io.tables import ForceLog
@@ -213,34 +214,34 @@ def start_liggghts_run(config_file: str | Path, out: str | Path, *, np_: int = 1
         raise ConfigError("file", str(src), "no such file")
     if int(np_) < 1:
         raise ConfigError("--np", np_, "allowed range: an integer >= 1")
+    if bed is not None:
+        try:
+            Bed.load(bed, need_checkpoint=True)
+        except ConfigError as exc:
+            raise ConfigError("--bed", str(bed), exc.allowed) from None
     overrides = {"rotation": None, "bed": str(Path(bed).resolve()) if bed is not None else None}
     data_dir = str(src.resolve().parent)
-    _validate_only(src, overrides, data_dir)
-    folder = RunFolder(out)
-    cfg_probe = _load_probe(src, overrides, data_dir)
-    if isinstance(cfg_probe.rotation, FreeRotation):
+    probe = config_with_overrides(load_toml(src), overrides, data_dir)  # everything validated before any work
+    if isinstance(probe.rotation, FreeRotation):
         raise ConfigError("rotation.mode", "free", "the LIGGGHTS engine runs a prescribed rpm only")
+    if probe.bed_file is not None:
+        Bed.load(probe.bed_file)
     liggghts_command(np_)  # fail before any work when LIGGGHTS is missing
+    folder = RunFolder(out)
     folder.create(src, {"kind": "disc-run", "engine": "liggghts", "base_dir": data_dir, "overrides": overrides},
                   overwrite=overwrite)
-    cfg = load_run_config(folder)
-    if cfg.bed_file is not None:
-        the_bed = Bed.load(cfg.bed_file)
-        write_bed_json(the_bed, folder.bed)
-    else:
-        the_bed, _ = prepare_bed(cfg.bed, folder.path / "bed-preparation", show=show, save_to=folder.bed)
-        shutil.rmtree(folder.path / "bed-preparation", ignore_errors=True)
-    exp = Path(export) if export is not None else folder.path / "liggghts"
-    record = export_run(cfg, the_bed, exp, relax_time=relax_time, source=src.name)
-    text = run_liggghts(exp, np_, show=show)
-    read_back(folder, exp, record, text)
-    return summarize(folder, cfg)
-
-
-def _load_probe(src: Path, overrides: dict, base_dir: str) -> DiscRunConfig:
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as tmp:
-        f = RunFolder(tmp)
-        f.create(src, {"kind": "disc-run", "base_dir": base_dir, "overrides": dict(overrides)}, overwrite=True)
-        return load_run_config(f)
+    try:
+        cfg = load_run_config(folder)
+        if cfg.bed_file is not None:
+            the_bed = Bed.load(cfg.bed_file)
+            write_bed_json(the_bed, folder.bed)
+        else:
+            the_bed, _ = prepare_bed(cfg.bed, folder.path / "bed-preparation", show=show, save_to=folder.bed)
+            shutil.rmtree(folder.path / "bed-preparation", ignore_errors=True)
+        exp = Path(export) if export is not None else folder.path / "liggghts"
+        record = export_run(cfg, the_bed, exp, relax_time=relax_time, source=src.name)
+        text = run_liggghts(exp, np_, show=show)
+        read_back(folder, exp, record, text)
+        return summarize(folder, cfg)
+    finally:
+        folder.release()
