@@ -62,7 +62,7 @@ def optimise_cmd(
     minimise: Optional[str] = typer.Option(None, "--minimise", help="Column to minimise (draught, vertical, "
                                            "side, or a column name)."),
     maximise: Optional[str] = typer.Option(None, "--maximise", help="Column to maximise instead."),
-    subject_to: List[str] = typer.Option([], "--subject-to", help="A constraint \"COLUMN OP VALUE\" "
+    subject_to: Optional[List[str]] = typer.Option(None, "--subject-to", help="A constraint \"COLUMN OP VALUE\" "
                                          "(OP: >= <= > <); repeat for more."),
     against: str = typer.Option("vertical_N", "--against", help="Second force of the Pareto figure."),
     against_sense: str = typer.Option("min", "--against-sense", help="min, max or abs: which way the second "
@@ -83,7 +83,7 @@ def optimise_cmd(
     if not (study_dir / RESULTS_NAME).is_file():
         raise ConfigError("STUDY_DIR", str(study_dir), f"no {RESULTS_NAME} here (run discforce study first)")
     objective = column_name(minimise or maximise)
-    cons = [parse_constraint(c) for c in subject_to]
+    cons = [parse_constraint(c) for c in subject_to or []]
     table = read_results(study_dir)
     choice = best_in_table(table, objective, cons, maximise=maximise is not None)
     fig = pareto_figure(table, objective, against, cons, choice.row,
