@@ -312,13 +312,13 @@ def test_a_dem_study_runs_each_setting_in_its_own_run_folder(tmp_path):
     base = Path(__file__).resolve().parents[1] / "examples" / "tiny.toml"
     text = (f'kind = "study"\nmodel = "dem"\n[dem]\nconfig = "{base}"\n'
             '[[settings]]\nsweep = 45\n[[settings]]\nsweep = 30\nrpm = 40.0\n'
-            '[[settings]]\nsweep = 45\ndepth = "55 mm"\n')  # deeper than the tiny bin allows (60 mm less its disc)
+            '[[settings]]\nsweep = 45\ndepth = "55 mm"\n')  # so deep that the footprint is wider than the tiny bin
     rep = run_study(_study(tmp_path, text), tmp_path / "out", workers=1, show=False)
     t = read_results(tmp_path / "out").to_pylist()
     assert rep.computed == 3 and len(t) == 3
     ok = [r for r in t if r["status"] == "ok"]
     bad = [r for r in t if r["status"] != "ok"]
-    assert len(ok) == 2 and len(bad) == 1 and "depth" in bad[0]["error"]
+    assert len(ok) == 2 and len(bad) == 1 and "bed.bin_width" in bad[0]["error"]
     for r in ok:
         s = json.loads((Path(r["run_dir"]) / "summary.json").read_text())
         assert r["draught_N"] == s["draught_N"] and r["rpm"] == pytest.approx(s["rpm"])
