@@ -108,16 +108,40 @@ def _steady(folder: Path) -> dict[str, Any]:
     return out
 
 
-def compare_runs(ours: str | Path, theirs: str | Path) -> dict[str, Any]:
-    """Steady means, standard errors and their differences for two finished run folders."""
-    a, b = _steady(Path(ours)), _steady(Path(theirs))
+def _in_x(folder: Path, x_range: tuple[float, float]) -> dict[str, float]:
+    rec = read_forces(folder / "forces.csv")
+    m = (rec["x_m"] >= x_range[0]) & (rec["x_m"] <= x_range[1])
+    out: dict[str, float] = {"samples": int(m.sum())}
+    for k in ("draught_N", "vertical_N", "side_N"):
+        out[k] = float(rec[k][m].mean())
+        out[k.replace("_N", "_se_N")] = batch_standard_error(rec[k][m])
+    return out
+
+
+def _differences(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
     diff = {}
     for k in ("draught", "vertical", "side"):
         d = b[f"{k}_N"] - a[f"{k}_N"]
         se = math.hypot(a[f"{k}_se_N"], b[f"{k}_se_N"])
         diff[k] = {"liggghts_minus_discforce_N": d, "relative": d / a[f"{k}_N"] if a[f"{k}_N"] else math.nan,
                    "se_N": se, "in_se": d / se if se > 0 else math.nan}
-    return {"discforce": a, "liggghts": b, "difference": diff}
+    return diff
+
+
+def compare_runs(ours: str | Path, theirs: str | Path) -> dict[str, Any]:
+    """Steady means, standard errors and their differences for two finished run folders: each over its own
+    summary window, and both over the stretch of travel (disc centre x) common to the two windows."""
+    ours, theirs = Path(ours), Path(theirs)
+    a, b = _steady(ours), _steady(theirs)
+    xa = json.loads((ours / "summary.json").read_text())["window_x_m"]
+    xb = json.loads((theirs / "summary.json").read_text())["window_x_m"]
+    common = (max(xa[0], xb[0]), min(xa[1], xb[1]))
+    out = {"discforce": a, "liggghts": b, "difference": _differences(a, b)}
+    if common[1] > common[0]:
+        ca, cb = _in_x(ours, common), _in_x(theirs, common)
+        out["common_window"] = {"x_m": list(common), "discforce": ca, "liggghts": cb,
+                                "difference": _differences(ca, cb)}
+    return out
 
 
 def cross_engine_check(run_config: str | Path, bed_dir: str | Path, out: str | Path, *, np_: int = 2,
