@@ -17,7 +17,6 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from discforce.analytical import rotation
 from discforce.analytical.disc_geometry import DiscSection, active_length, frame
@@ -55,6 +54,7 @@ class Prediction:
     factors: dict
     active_rule: str
     inputs: dict = field(default_factory=dict)
+    terms: dict = field(default_factory=dict)  # full mode: D, V, S of each term (face, edge, back_face)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -149,8 +149,27 @@ def predict_spin(s: _Setup, bearing_torque: float = 0.0) -> float:
         hi *= 2.0
     else:  # the torque does not depend on the spin (paper mode at 90 deg): nothing turns the disc
         return 0.0
-    lo, hi = (0.0, hi) if sign > 0 else (hi, 0.0)
-    return brentq(g, lo, hi, xtol=1e-10, rtol=1e-12)
+    return _bisect(g, 0.0, hi)
+
+
+def _bisect(g, a: float, b: float) -> float:
+    """Root of g between a and b (g(a) g(b) < 0) by bisection to 1e-12 relative.
+
+    Written here rather than scipy.optimize.brentq: importing scipy.optimize costs about 0.5 s of a
+    cold start, and 45 halvings of a 20 microsecond function cost 1 ms."""
+    ga = g(a)
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        gm = g(m)
+        if gm == 0.0:
+            return m
+        if (gm > 0) == (ga > 0):
+            a, ga = m, gm
+        else:
+            b = m
+        if abs(b - a) <= 1e-12 * max(abs(a), abs(b)):
+            break
+    return 0.5 * (a + b)
 
 
 def predict(operation: Operation | None = None, soil: Soil | None = None, disc: Disc | None = None,
@@ -164,6 +183,8 @@ def predict(operation: Operation | None = None, soil: Soil | None = None, disc: 
     disc = disc or Disc()
     options = options or Options()
     _check(operation, disc)
+    if options.mode == "full":
+        return _predict_full(operation, soil, disc, options)
     s = _setup(operation, soil, disc, options)
     V, r = operation.speed, disc.radius
     if operation.rpm is not None:
@@ -194,4 +215,30 @@ def predict(operation: Operation | None = None, soil: Soil | None = None, disc: 
         active_rule=s.active_rule,
         inputs={"operation": operation.model_dump(), "soil": soil.model_dump(), "disc": disc.model_dump(),
                 "options": options.model_dump(), "units": "SI (m, m/s, Pa, kg/m^3, rad, rpm)"},
+    )
+
+
+def _predict_full(operation: Operation, soil: Soil, disc: Disc, options: Options) -> Prediction:
+    """Full mode for one setting: :func:`vectorised.predict_many` on an array of one."""
+    from discforce.analytical.vectorised import predict_many
+
+    p = predict_many(operation.sweep_deg, operation.tilt_deg, operation.depth, operation.speed,
+                     rpm=operation.rpm, speed_ratio=operation.speed_ratio,
+                     predict_rotation=operation.predict_rotation, soil=soil, disc=disc, options=options)
+    F = np.array([-p.draught_N[0], -p.side_N[0], p.vertical_N[0]])
+    t, n, u = frame(operation.sweep, operation.tilt)
+    normal = -float(F @ n)
+    return Prediction(
+        draught_N=float(p.draught_N[0]), vertical_N=float(p.vertical_N[0]), side_N=float(p.side_N[0]),
+        resultant_N=float(np.linalg.norm(F)), rpm=float(p.rpm[0]), rpm_source=p.rpm_source[0],
+        chord_m=float(p.chord_m[0]), active_length_m=float(p.active_length_m[0]), b_z_m=float(p.b_z_m[0]),
+        a_x_m=float(p.a_x_m[0]), delta_x_deg=math.degrees(math.atan2(abs(float(F @ t)), normal)),
+        delta_z_deg=math.degrees(math.atan2(float(F @ u), normal)), P_N=float(p.P_N[0]),
+        torque_Nm=float(p.torque_Nm[0]),
+        factors={k: float(v[0]) for k, v in p.factors.items()} | {"method": options.factors},
+        active_rule=p.active_rule,
+        inputs={"operation": operation.model_dump(), "soil": soil.model_dump(), "disc": disc.model_dump(),
+                "options": options.model_dump(), "units": "SI (m, m/s, Pa, kg/m^3, rad, rpm)"},
+        terms={k: {"draught_N": float(-v[0, 0]), "vertical_N": float(v[0, 2]), "side_N": float(-v[0, 1])}
+               for k, v in p.terms.items()},
     )
