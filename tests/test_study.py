@@ -105,7 +105,10 @@ def test_an_analytical_row_is_the_scalar_prediction_and_a_failure_is_a_row(tmp_p
         op = Operation(sweep=s.sweep_deg, tilt=s.tilt_deg, depth=s.depth_m, speed=s.speed_m_s, rpm=rpm,
                        predict_rotation=s.rpm_rule == "predict")
         p = predict(op, soil, options=Options(factors="planar"))
-        assert r["draught_N"] == p.draught_N and r["side_N"] == p.side_N  # the same computation, same bits
+        # the vectorised path against the scalar model: predicted spins are roots found by bisection there
+        # and by brentq here, both to 1e-10 relative, so forces agree to 1e-7 (the analytical tests' bound)
+        for k in ("draught_N", "vertical_N", "side_N", "rpm"):
+            assert r[k] == pytest.approx(getattr(p, k), rel=1e-7, abs=1e-7), (s, k)
         assert r["discforce_version"] and r["engine"].startswith("analytical")
 
 
@@ -154,10 +157,11 @@ chunk_size = 2
 [analytical]
 factors = "curved"
 [grid]
-tilt = { start = 0, stop = 19, num = 20 }
+tilt = { start = 0, stop = 39, num = 40 }
 sweep = [20, 45]
 rpm = [15.0, 20.0]
-"""  # every tilt is a new rake: curved factors (about 0.1 s each) make the tasks slow enough to kill one
+"""  # every tilt is a new rake: curved factors (about 0.1 s each, solved afresh with an empty factor cache)
+# make the study last a few seconds, long enough to kill it half-way
 
 
 def _rows(path: Path) -> int:
@@ -172,7 +176,8 @@ def test_a_study_killed_half_way_and_rerun_has_every_setting_exactly_once(tmp_pa
     study = _study(tmp_path, SLOW)
     out = tmp_path / "out"
     cmd = [PYTHON, "-m", "discforce.cli", "study", str(study), "--out", str(out), "--workers", "1"]
-    proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    env = {**ENV, "DISCFORCE_CACHE_DIR": str(tmp_path / "factor-cache")}
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     table = out / RESULTS_NAME
     deadline = time.monotonic() + 120
@@ -192,6 +197,15 @@ def test_a_study_killed_half_way_and_rerun_has_every_setting_exactly_once(tmp_pa
     assert set(t.column("status").to_pylist()) == {"ok"}
     again = run_study(study, out, workers=1, show=False)  # a third run has nothing left to do
     assert again.computed == 0 and read_results(out).num_rows == total
+    # and the numbers are those of an uninterrupted study: the same chunks, computed here in one go
+    from discforce.study.runner import chunks
+
+    plan = load_study(study)
+    expect = {r["setting_id"]: r for c in chunks(plan.settings, plan.config.chunk_size)
+              for r in analytical_task(c, plan.options)}
+    for r in read_results(out).to_pylist():
+        assert (r["draught_N"], r["vertical_N"], r["side_N"]) == tuple(expect[r["setting_id"]][k] for k in
+                                                                       ("draught_N", "vertical_N", "side_N"))
 
 
 def _wait_for(path: Path, proc, seconds: float) -> None:

@@ -5,7 +5,8 @@ task's rows appended to ``OUT/results.parquet``.
   this machine, or an existing scheduler by its address (``tcp://host:8786``), whose workers must be
   able to import discforce and read the study's files (a shared file system for DEM settings).
 * **Resumable.** Settings whose id is in the table are skipped (:mod:`discforce.study.results`); a
-  setting appears once whatever happens. A failed setting is a row with its error (``retry_errors``
+  setting appears once whatever happens. Analytical chunks are cut from the whole plan and a task's rows
+  are written together, so a resumed study gives the same numbers as an uninterrupted one. A failed setting is a row with its error (``retry_errors``
   runs such settings again); a task lost with its worker gives error rows for its settings and the
   others go on.
 * **Progress.** A bar on stderr with the settings done, their rate and the ETA (rich).
@@ -96,8 +97,12 @@ def run_study(study_file: str | Path, out: str | Path, *, scheduler: str | None 
         try:
             futures = {}
             if plan.model == "analytical":
-                for group in chunks(todo, plan.config.chunk_size):
-                    futures[client.submit(analytical_task, group, plan.options, pure=False)] = group
+                # chunks of the whole plan, not of what is left: a task's rows land together, so a resumed
+                # study computes the same chunks as an uninterrupted one, and the same bits
+                for whole in chunks(plan.settings, plan.config.chunk_size):
+                    group = [s for s in whole if s.id not in table]
+                    if group:
+                        futures[client.submit(analytical_task, group, plan.options, pure=False)] = group
             else:
                 for s in todo:
                     futures[client.submit(dem_task, s, plan.options, str(out.resolve()), plan.model,

@@ -5,9 +5,8 @@ message, and the other settings go on. Rows hold the inputs (:meth:`Setting.inpu
 software version and the engine that computed them (:mod:`discforce.study.results`).
 
 **Analytical settings** go through :func:`predict_settings`, the one place that maps a chunk of
-settings to forces. It calls the scalar :func:`discforce.analytical.predict` per setting today (about
-0.3 ms per setting with the passive failure factors cached per soil and rake, 1.6 ms when the rpm is
-predicted by torque balance); a vectorised prediction over arrays of settings replaces its body alone.
+settings to forces: :func:`discforce.analytical.predict_many` over the settings of each soil, tilt and
+rotation rule of the chunk at once.
 
 **DEM settings** write the study's disc-run config with the setting applied (sweep, tilt, depth,
 speed, rotation, soil contact parameters) into ``OUT/runs/<setting id>/``; a run folder left by a killed
@@ -53,45 +52,74 @@ def error_rows(settings: Sequence[Setting], model: str, options: dict[str, Any],
 # ---------------------------------------------------------------- analytical
 
 
-def _operation(s: Setting):
-    from discforce.analytical import Operation
+def predict_settings(settings: Sequence[Setting], options: dict[str, Any]) -> list[dict[str, Any] | Exception]:
+    """Forces for a chunk of analytical settings, in order: a dict of outputs, or the exception raised.
 
-    kw: dict[str, Any] = {"sweep": s.sweep_deg, "tilt": s.tilt_deg, "depth": s.depth_m, "speed": s.speed_m_s}
+    The vectorised path of a study (module notes): the settings of one soil, tilt and rotation rule go
+    to :func:`discforce.analytical.predict_many` together. Grouping by tilt keeps every group on the exact
+    curved factors of its one rake (solved once, cached), so a setting's numbers are those of the scalar
+    :func:`~discforce.analytical.predict` whatever chunk it falls in (a resumed study gives the same
+    table). A group that raises is computed setting by setting, so that only the bad settings fail."""
+    from discforce.analytical import Options, predict_many, soil_preset
+
+    opts = Options(**options)
+    soils: dict[str, Any] = {}
+    out: list[dict[str, Any] | Exception | None] = [None] * len(settings)
+    groups: dict[tuple, list[int]] = {}
+    for k, s in enumerate(settings):
+        try:
+            if s.soil not in soils:
+                soils[s.soil] = soil_preset(s.soil)
+            rpm = _rpm_of(s)
+        except Exception as exc:  # a failed setting is a row with its error (module notes)
+            out[k] = exc
+            continue
+        groups.setdefault((s.soil, s.tilt_deg, rpm is None), []).append(k)
+    for (soil, tilt, free), idx in groups.items():
+        try:
+            rows = _many([settings[k] for k in idx], soils[soil], opts, free)
+        except Exception:
+            rows = [_many_or_error([settings[k]], soils[soil], opts, free) for k in idx]
+        for k, r in zip(idx, rows):
+            out[k] = r
+    return out  # type: ignore[return-value]
+
+
+def _rpm_of(s: Setting) -> float | None:
+    """The setting's rpm; None: predicted by torque balance."""
     if s.rpm_rule == "predict":
-        kw["predict_rotation"] = True
-    elif s.rpm_rule == "table4":  # the measured rpm for the sweep and tilt, at any depth and speed
+        return None
+    if s.rpm_rule == "table4":  # the measured rpm for the sweep and tilt, at any depth and speed
         from discforce.data import table4_rpm
 
         rpm = table4_rpm(round(s.sweep_deg, 6), round(s.tilt_deg, 6))
         if rpm is None:
             raise DiscforceError(f"rpm = table4: Table 4 has no rpm for sweep {s.sweep_deg:g} deg, "
                                  f"tilt {s.tilt_deg:g} deg")
-        kw["rpm"] = rpm
-    else:
-        kw["rpm"] = float(s.rpm_rule)
-    return Operation(**kw)
+        return float(rpm)
+    return float(s.rpm_rule)
 
 
-def predict_settings(settings: Sequence[Setting], options: dict[str, Any]) -> list[dict[str, Any] | Exception]:
-    """Forces for a chunk of analytical settings, in order: a dict of outputs, or the exception raised.
+def _many(group: Sequence[Setting], soil, opts, free: bool) -> list[dict[str, Any]]:
+    import numpy as np
 
-    The vectorised analytical path of a study: today one scalar prediction per setting (module notes)."""
-    from discforce.analytical import Options, predict, soil_preset
+    from discforce.analytical import predict_many
 
-    opts = Options(**options)
-    soils: dict[str, Any] = {}
-    out: list[dict[str, Any] | Exception] = []
-    for s in settings:
-        try:
-            if s.soil not in soils:
-                soils[s.soil] = soil_preset(s.soil)
-            op = _operation(s)
-            p = predict(op, soils[s.soil], options=opts)
-            out.append({"draught_N": p.draught_N, "vertical_N": p.vertical_N, "side_N": p.side_N,
-                        "resultant_N": p.resultant_N, "torque_Nm": p.torque_Nm, "rpm": p.rpm})
-        except Exception as exc:  # a failed setting is a row with its error (module notes)
-            out.append(exc)
-    return out
+    rpm = None if free else np.array([_rpm_of(s) for s in group])
+    p = predict_many(np.array([s.sweep_deg for s in group]), np.array([s.tilt_deg for s in group]),
+                     np.array([s.depth_m for s in group]), np.array([s.speed_m_s for s in group]), rpm,
+                     predict_rotation=free, soil=soil, options=opts)
+    res = np.sqrt(p.draught_N ** 2 + p.vertical_N ** 2 + p.side_N ** 2)
+    return [{"draught_N": float(p.draught_N[i]), "vertical_N": float(p.vertical_N[i]),
+             "side_N": float(p.side_N[i]), "resultant_N": float(res[i]), "torque_Nm": float(p.torque_Nm[i]),
+             "rpm": float(p.rpm[i])} for i in range(len(group))]
+
+
+def _many_or_error(group: Sequence[Setting], soil, opts, free: bool) -> dict[str, Any] | Exception:
+    try:
+        return _many(group, soil, opts, free)[0]
+    except Exception as exc:
+        return exc
 
 
 def analytical_task(settings: Sequence[Setting], options: dict[str, Any]) -> list[dict[str, Any]]:
