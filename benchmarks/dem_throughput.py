@@ -13,6 +13,7 @@ order (equal for any thread count). When `liggghts` is on PATH (Debian package l
 decks run on the same machine and the ratio is printed.
 
     python benchmarks/dem_throughput.py [--threads N] [--steps 2000] [--settle 3000] [--json] [--peer]
+        [--same-bed]   LIGGGHTS on our settled bed written as its data file (in.bench-data), not its own
 """
 
 from __future__ import annotations
@@ -100,6 +101,56 @@ def peer(threads: int, steps: int) -> dict | None:
     return {"particle_steps_per_s": atoms * st / t, "procs": procs, "particles": atoms, "steps": st}
 
 
+SKIN_FRACTION = 0.15  # the engine's default Verlet skin over the smallest radius (crates/dem/src/state/mod.rs)
+PEER_SKIN = 0.003  # m, `neighbor 0.003 bin` in shared/peers/in.bench-data
+
+
+def pairs_per_particle(pos: np.ndarray, radius: float, skin: float) -> float:
+    """Pairs with a gap below ``skin`` (what a Verlet list with that skin holds; 0: touching pairs) per
+    particle, from the positions alone (scipy's KD-tree), so both engines are counted alike."""
+    from scipy.spatial import cKDTree
+
+    return 2.0 * len(cKDTree(pos).query_pairs(2.0 * radius + skin)) / len(pos)
+
+
+def write_peer_data(path: Path, w: World) -> None:
+    """The bed as a LIGGGHTS data file (atom-ID type diameter density x y z; Velocities), box = the walls."""
+    order = np.argsort(w.ids())
+    pos, vel, rad, ids = w.positions()[order], w.velocities()[order], w.radii()[order], w.ids()[order]
+    lines = ["LIGGGHTS data file: a discforce bed (benchmarks/dem_throughput.py)", "",
+             f"{len(ids)} atoms", "2 atom types", "",
+             f"0.0 {LX!r} xlo xhi", f"0.0 {LY!r} ylo yhi", f"0.0 {LZ!r} zlo zhi", "", "Atoms", ""]
+    def f(v) -> str:
+        return repr(float(v))  # full round-trip precision
+
+    lines += [f"{int(i) + 1} 1 {f(2.0 * r)} 2600.0 {f(x)} {f(y)} {f(z)}" for i, r, (x, y, z) in zip(ids, rad, pos)]
+    lines += ["", "Velocities", ""]
+    lines += [f"{int(i) + 1} {f(vx)} {f(vy)} {f(vz)} 0.0 0.0 0.0" for i, (vx, vy, vz) in zip(ids, vel)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def peer_same_bed(w: World, threads: int, steps: int) -> dict | None:
+    """LIGGGHTS on the identical particles (in.bench-data). The data file carries positions and
+    velocities, not the contacts' history, so the peer starts with fresh tangential springs."""
+    exe = shutil.which("liggghts")
+    if exe is None or not PEERS.is_dir():
+        return None
+    mpirun = ["mpirun", "--allow-run-as-root", "-np", str(threads)] if shutil.which("mpirun") else []
+    with tempfile.TemporaryDirectory() as d:
+        for f in PEERS.glob("*"):
+            shutil.copy(f, d)
+        write_peer_data(Path(d) / "bed.data", w)
+        out = subprocess.run(mpirun + [exe, "-in", "in.bench-data", "-var", "bed", "bed.data", "-var", "nsteps",
+                                       str(steps)], cwd=d, check=True, capture_output=True, text=True).stdout
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out)
+    neighs = re.findall(r"Ave neighs/atom = ([0-9.eE+-]+)", out)
+    if not loops:
+        return None
+    t, procs, st, atoms = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2]), int(loops[-1][3])
+    return {"particle_steps_per_s": atoms * st / t, "procs": procs, "particles": atoms, "steps": st,
+            "neighbour_pairs_per_particle": float(neighs[-1]) if neighs else None}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--threads", type=int, default=1)
@@ -109,6 +160,8 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--peer", action="store_true", help="also run LIGGGHTS when installed (default: when installed)")
     ap.add_argument("--no-peer", action="store_true")
+    ap.add_argument("--same-bed", action="store_true", help="run LIGGGHTS on our settled bed (written as its data "
+                    "file) instead of its own; pairs per particle for each")
     args = ap.parse_args()
 
     CACHE.mkdir(exist_ok=True)
@@ -122,6 +175,8 @@ def main() -> None:
         w.step(args.settle)
         w.save_checkpoint(str(cached))
     n = w.n_particles
+    start = w.positions().copy()
+    same_bed_peer = peer_same_bed(w, args.threads, args.steps) if (args.same_bed and not args.no_peer) else None
     t0 = time.perf_counter()
     w.step(args.steps)
     wall = time.perf_counter() - t0
@@ -132,7 +187,16 @@ def main() -> None:
         "state_sha256": state_sha256(w),
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
     }
-    if not args.no_peer:
+    res["contacts_per_particle"] = pairs_per_particle(start, R, 0.0)
+    res["neighbour_pairs_per_particle"] = pairs_per_particle(start, R, SKIN_FRACTION * R)
+    if same_bed_peer:
+        p = same_bed_peer
+        p["bed"] = "identical (our settled bed as its data file)"
+        # the peer's list over the same positions, counted like ours (its log's figure is a half list per rank)
+        p["neighbour_pairs_per_particle_counted"] = pairs_per_particle(start, R, PEER_SKIN)
+        res["liggghts"] = p
+        res["ratio_to_liggghts"] = rate / p["particle_steps_per_s"]
+    elif not args.no_peer:
         p = peer(args.threads, args.steps)
         if p:
             res["liggghts"] = p
@@ -146,6 +210,10 @@ def main() -> None:
     if "liggghts" in res:
         print(f"  LIGGGHTS 3.8: {res['liggghts']['particle_steps_per_s']:.3e} particle-steps/s on "
               f"{res['liggghts']['procs']} rank(s): ratio {res['ratio_to_liggghts']:.2f}")
+    print(f"  pairs per particle: touching {res['contacts_per_particle']:.2f}, in our Verlet list "
+          f"{res['neighbour_pairs_per_particle']:.2f}" + (
+              f", in LIGGGHTS' (skin {PEER_SKIN * 1e3:g} mm) {res['liggghts']['neighbour_pairs_per_particle_counted']:.2f}"
+              if "neighbour_pairs_per_particle_counted" in res.get("liggghts", {}) else ""))
 
 
 if __name__ == "__main__":
