@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import typer
 
-from discforce.cli import analytical, dem, paper, repose, validate
-from discforce.errors import ConfigError
+from discforce.cli import analytical, dem, paper, repose, study, validate
+from discforce.errors import ConfigError, DiscforceError
 
 app = typer.Typer(
     add_completion=False,
@@ -19,7 +19,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-for _module in (analytical, paper, validate):
+for _module in (analytical, paper, validate, study):
     _module.commands.register(app)
 _dem_app = typer.Typer(no_args_is_help=True, help="DEM scenarios: soil-bin bed, disc run, resume, angle of repose.")
 dem.commands.register(_dem_app)
@@ -55,6 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
+    except DiscforceError as exc:  # a model outside its domain for these inputs (a ValueError), or a failure
+        typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
+        return 2 if isinstance(exc, ValueError) else 1
     except _USAGE_ERROR as exc:  # a bad option, a missing argument, a number that is none
         message = " ".join(exc.format_message().split())
         hint = f" (see: discforce {exc.ctx.command_path.partition(' ')[2]} --help)".replace("  ", " ") if exc.ctx else ""
