@@ -439,3 +439,22 @@ def test_unknown_friction_mode_is_refused():
     kin = Kinematics(V, 0.5, 0.0, R, math.pi / 2, 0.3, t, n, u)
     with pytest.raises(ValueError, match="mode must be 'paper' or 'vector'"):
         resultant_direction(kin, -0.2 * u, 1.0, 0.4, "sideways")
+
+
+def test_full_mode_terms_add_up_to_the_total():
+    p = predict(Operation(sweep=6, tilt=20), SOIL, None, FULL)
+    for k in ("draught_N", "vertical_N", "side_N"):
+        assert sum(t[k] for t in p.terms.values()) == pytest.approx(getattr(p, k), rel=1e-12)
+    # the back bevel pushes the disc towards its working side (side force down) and lifts it
+    assert p.terms["edge"]["side_N"] < 0 < p.terms["edge"]["vertical_N"]
+    assert p.terms["edge"]["draught_N"] > 0  # friction and the bevel's slope resist the travel
+
+
+def test_scalar_paper_rotation_at_rest_and_with_scrubbing():
+    """Sweep 90 deg: nothing turns the disc (zero torque by symmetry). Scrubbing (a few newtons) barely
+    moves the free spin, whose torque now includes the scrubbing force's."""
+    assert predict(Operation(sweep=90, predict_rotation=True), SOIL).rpm == 0.0
+    a = predict(Operation(sweep=6, predict_rotation=True), SOIL)
+    b = predict(Operation(sweep=6, predict_rotation=True), SOIL, None, Options(scrubbing=True))
+    assert b.rpm == pytest.approx(a.rpm, rel=0.01) and b.rpm != a.rpm
+    assert b.torque_Nm == pytest.approx(0.0, abs=1e-6)
