@@ -249,11 +249,30 @@ def test_heap_height_closed_forms():
     assert heap_height(1.0, 0.3, 0.1, a, phi_r) == pytest.approx(0.05 * math.tan(phi_r))  # spill bound
 
 
-@pytest.mark.parametrize("H0,f", [(0.05, 0.02), (0.05, 0.5), (0.0, 0.1)])
+@pytest.mark.parametrize("H0,f", [(0.05, 0.02), (0.05, 0.05), (0.05, 0.5), (0.0, 0.1)])
 def test_mean_heap_over_zone_is_the_mean(H0, f):
     tr = math.tan(math.radians(29))
     ref = quad(lambda e: max(H0 - e * tr, 0.0), 0, f, points=[H0 / tr] if H0 / tr < f else None)[0] / f
     assert mean_heap_over_zone(H0, f, math.radians(29)) == pytest.approx(ref, rel=1e-10, abs=1e-15)
+
+
+def test_heap_surcharge_at_sweep_90_is_the_spill_bound_heap():
+    """Sweep 90 deg: no transport along the face, so the heap stands at the repose slopes from the chord's
+    ends, H_0 = (L/2 - |l|) tan(phi_r); q = gamma * mean height over the failure zone f = m d_i."""
+    from discforce.analytical.accumulation import heap_surcharge
+
+    sec = Sections(np.array([R]), np.array([D]), np.array([0.0]))
+    L = float(sec.chord[0])
+    l = np.array([[0.0, 0.05, -0.1]])
+    phi_r, m, gam = math.radians(29), 3.0, SOIL.unit_weight
+    q = heap_surcharge(sec, l, np.array([L / 2]), np.array([math.pi / 2]), np.array([gam]), np.array([phi_r]),
+                       np.array([m]))[0]
+    tr = math.tan(phi_r)
+    for qi, li in zip(q, l[0]):
+        H0 = (L / 2 - abs(li)) * tr
+        f = m * (math.sqrt(R * R - li * li) - (R - D))
+        ref = gam * quad(lambda e: max(H0 - e * tr, 0.0), 0, f, points=[H0 / tr])[0] / f
+        assert qi == pytest.approx(ref, rel=1e-9)
 
 
 def test_heap_adds_draught_most_at_sweep_90():
