@@ -651,16 +651,19 @@ def scenario_from_dict(data: dict[str, Any], base_dir: str | Path | None = None)
     """Build the scenario named by ``data["kind"]``; relative file paths are taken from ``base_dir``."""
     if not isinstance(data, dict):
         raise ConfigError("(root)", data, "expected a table of settings")
+    from discforce.config.lab import LAB_KINDS  # the laboratory tests (config.lab imports this module)
+
+    kinds = {**_KINDS, **LAB_KINDS}
     kind = data.get("kind")
-    if kind not in _KINDS:
-        raise ConfigError("kind", kind, "required: one of " + ", ".join(f'"{k}"' for k in _KINDS))
+    if kind not in kinds:
+        raise ConfigError("kind", kind, "required: one of " + ", ".join(f'"{k}"' for k in kinds))
     data = dict(data)
     if base_dir is not None:
         for key in _PATH_KEYS:
             value = data.get(key)
             if isinstance(value, str) and not Path(value).is_absolute():
                 data[key] = str(Path(base_dir) / value)
-    return validate(_KINDS[kind], data)
+    return validate(kinds[kind], data)
 
 
 def load_scenario(path: str | Path) -> Scenario:

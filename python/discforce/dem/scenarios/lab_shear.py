@@ -1,0 +1,211 @@
+"""A direct shear test in DEM: soil on soil (c, phi) and soil on steel (c_a, delta), peak and residual.
+
+The box (:class:`~discforce.config.lab.ShearConfig`; frame of :mod:`~discforce.dem.scenarios.lab_cell`)
+-----------------------------------------------------------------------------------------------------
+* **Soil on soil**: a steel floor at z = 0 (body 0); the lower ring (body 1) up to the shear plane
+  z = H/2 less half the gap; the upper ring (body 2) from the plane plus half the gap, tall enough for
+  the loose fill; the top plate (body 3). The sample of height H at the bulk density fills both rings.
+  Both rings' walls are as thick as the shear displacement plus a particle diameter, as the frames of
+  a laboratory box are: the upper ring's rim keeps covering the part of the lower ring it has moved
+  off (with a thin wall the lower half's soil rose there out of the box, in a trial), and the lower
+  ring's rim the part of the upper ring that has moved past it.
+* **Soil on steel** (interface): the floor (body 0) is the steel face; the upper ring (body 1) stands
+  on it; the sample of height H/2 fills it; the plate (body 2).
+
+Stages of one sample
+--------------------
+1. Prepare (:func:`~discforce.dem.scenarios.lab_cell.prepare`): settle, compact to the bulk density,
+   hold. The sample is then consolidated as the soil bin's bed is (by the stress that density takes).
+2. **Unload** to the normal stress: the plate becomes a servo (the engine's ``servo_plate``: speed
+   gain (P_target - P), clamped at ``servo_max_speed``, P the plate's pressure) with target sigma_n,
+   held for ``servo_hold_time``.
+3. **Shear**: the upper ring moves along +x at ``shear_speed`` by ``shear_displacement``; the servo
+   keeps the plate's pressure. Every ``record_step`` of displacement a record holds the displacement
+   delta, the shear stress tau = F_x / A(delta) and the normal stress on the shear plane
+   sigma = (F_plate + W_above) / A(delta), with F_x the soil's horizontal force on the lower half
+   (floor and lower ring; on the floor alone for the interface), F_plate the plate's vertical force,
+   W_above the weight of the particles above the shear plane (none for the interface) and A(delta)
+   the overlap of the two rings' circles, 2 R^2 acos(delta / 2R) - (delta / 2) sqrt(4 R^2 - delta^2)
+   (the steel face's area does not shrink: A = pi R^2 for the interface).
+
+Result
+------
+Per sample: the peak and residual shear stress (:func:`~discforce.dem.post.mohr_coulomb.peak_and_residual`)
+and the mean normal stress on the plane over the record. Per test: the Mohr-Coulomb line through the
+peaks (``cohesion_Pa``, ``phi_deg`` and their intervals; ``adhesion_Pa``, ``delta_deg`` for the
+interface) and through the residuals (``residual``), and the ``points`` (sigma_n, peak, residual).
+The cohesion energy density xi (F_c = xi pi a^2 per contact, eq. 35) is an input; c is what comes out.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from discforce.config.constants import G, STEEL
+from discforce.config.lab import ShearConfig
+from discforce.dem.post.mohr_coulomb import fit_mohr_coulomb, peak_and_residual
+from discforce.dem.runner import RunFolder, checkpoint_interval
+from discforce.dem.scenarios.lab_cell import (
+    PLATE_MATERIAL,
+    WALL_MATERIAL,
+    Cell,
+    load_lab_config,
+    new_sample,
+    plate_spec,
+    prepare,
+    run_samples,
+    start_lab,
+    steps_for,
+    with_bed,
+)
+
+__all__ = ["shear_cell", "overlap_area", "sample_names", "shear", "summarize_shear", "start_shear",
+           "resume_shear"]
+
+
+
+def overlap_area(radius: float, delta: float) -> float:
+    """Area (m^2) shared by two circles of ``radius`` whose centres are ``delta`` apart."""
+    d = min(abs(delta), 2.0 * radius)
+    return 2.0 * radius ** 2 * math.acos(d / (2.0 * radius)) - 0.5 * d * math.sqrt(4.0 * radius ** 2 - d * d)
+
+
+def shear_cell(cfg: ShearConfig, interface: bool) -> Cell:
+    R, H, r_max = 0.5 * cfg.box_diameter, cfg.box_height, cfg.r_max
+    reach = cfg.displacement + 2.0 * r_max
+    plate = plate_spec(R, 2.0 * reach, r_max)
+    pad = max(0.1, 4.0 * r_max)
+    gap = cfg.ring_gap if cfg.ring_gap is not None else r_max
+    base = gap if interface else 0.5 * (H + gap)
+    sample = 0.5 * H if interface else H
+    upper_h = 3.0 * sample + 4.0 * r_max  # holds the loose fill
+    bodies: list = [({"shape": "plane"}, (0.0, 0.0, 0.0), STEEL)]
+    if not interface:
+        low = 0.5 * (H - gap)
+        bodies.append(({"shape": "pipe", "radius": R, "height": low, "wall": reach}, (0.0, 0.0, 0.5 * low),
+                       WALL_MATERIAL))
+    bodies.append(({"shape": "pipe", "radius": R, "height": upper_h, "wall": reach},
+                   (0.0, 0.0, base + 0.5 * upper_h), WALL_MATERIAL))
+    plate_z = base + upper_h + 2.0 * plate["half"][2]
+    bodies.append((plate, (0.0, 0.0, plate_z), PLATE_MATERIAL))
+    side = R + 2.0 * reach + pad + cfg.displacement
+    return Cell(bodies=tuple(bodies), plate=len(bodies) - 1, radius=R, domain_min=(-side, -side, -pad),
+                domain_max=(side, side, plate_z + 2.0 * plate["half"][2] + pad + 4.0 * H))
+
+
+def sample_names(cfg: ShearConfig) -> list[str]:
+    """``soil|interface:<sigma_n in Pa>:<replicate>`` for each sample, in the order they run."""
+    tests = [t for t, on in (("soil", cfg.soil_soil), ("interface", cfg.interface)) if on]
+    return [f"{t}:{s:.9g}:{k}" for t in tests for s in cfg.normal_stresses for k in range(cfg.replicates)]
+
+
+def _parse(name: str) -> tuple[str, float, int]:
+    t, s, k = name.split(":")
+    return t, float(s), int(k)
+
+
+def _proceed(cfg: ShearConfig):
+    def proceed(runner, name: str) -> dict[str, Any]:
+        test, sigma_n, _ = _parse(name)
+        interface = test == "interface"
+        w = runner.world
+        cell = Cell.from_dict(runner.state.data["cell"])
+        prepare(runner, cfg, cell, pressure=None if cfg.consolidation == "density" else sigma_n)
+        dt = float(runner.state.data["time_step_s"])
+        ring = 1 if interface else 2
+        lower = (0,) if interface else (0, 1)
+        plane_z = 0.0 if interface else 0.5 * cfg.box_height
+        R = cell.radius
+        if runner.state.stage == "prepared":
+            w.set_body_motion(cell.plate, {"kind": "servo_plate", "normal": (0.0, 0.0, -1.0),
+                                           "target_pressure": sigma_n, "area": cell.area,
+                                           "gain": cfg.servo_max_speed / sigma_n, "max_speed": cfg.servo_max_speed})
+            runner.next_stage("unload", n_max=steps_for(cfg.servo_hold_time, dt))
+        if runner.state.stage == "unload":
+            runner.run_stage(int(runner.state.data["n_max"]), steps_for(1e-3, dt), lambda done: (False, None), "unload")
+            w.set_body_motion(ring, {"kind": "prescribed", "velocity": (cfg.shear_speed, 0.0, 0.0)})
+            runner.next_stage("shear", rows=[], n_max=steps_for(cfg.displacement / cfg.shear_speed, dt))
+        if runner.state.stage == "shear":
+            rows = runner.state.data["rows"]
+            m = cfg.contact.soil.density * 4.0 / 3.0 * math.pi * w.radii() ** 3
+
+            def on(done):
+                delta = float(w.body_pose(ring)[0][0])
+                area = cell.area if interface else overlap_area(R, delta)
+                fx = sum(float(w.body_force(b)[0]) for b in lower)
+                above = 0.0 if interface else float(m[w.positions()[:, 2] > plane_z].sum()) * G
+                sigma = (float(w.body_force(cell.plate)[2]) + above) / area
+                rows.append([delta, fx / area, sigma])
+                return False, {"rows": rows}
+
+            runner.run_stage(int(runner.state.data["n_max"]), steps_for(cfg.record_step / cfg.shear_speed, dt), on,
+                             f"shear {name}")
+            w.set_body_motion(ring, {"kind": "fixed"})
+            runner.next_stage("done")
+        rows = np.array(runner.state.data["rows"], dtype=float)
+        peak, at, resid, resid_se = peak_and_residual(rows[:, 0], rows[:, 1], cfg.residual_fraction)
+        return {"test": test, "target_normal_stress_Pa": sigma_n, "normal_stress_Pa": float(rows[:, 2].mean()),
+                "normal_stress_sd_Pa": float(rows[:, 2].std()), "peak_shear_Pa": peak, "peak_displacement_m": at,
+                "residual_shear_Pa": resid, "residual_se_Pa": resid_se,
+                "compact_pressure_Pa": runner.state.data.get("compact_pressure_Pa"),
+                "particles": int(w.n_particles), "time_step_s": dt,
+                "record": [[float(x) for x in r] for r in rows]}
+
+    return proceed
+
+
+def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The Mohr-Coulomb lines of the finished samples (module notes)."""
+    out: dict[str, Any] = {"kind": "lab-shear", "bulk_density_kg_m3": cfg.bulk_density,
+                           "cohesion_energy_density_J_m3": cfg.contact.soil_soil.cohesion_energy_density,
+                           "adhesion_energy_density_J_m3": cfg.contact.soil_steel.cohesion_energy_density,
+                           "yield_strength_Pa": cfg.contact.soil.yield_strength, "particle_radius_m": cfg.r_max,
+                           "box_diameter_m": cfg.box_diameter, "confidence": cfg.confidence}
+    for test, c_name, phi_name, key in (("soil", "cohesion", "phi", "points"),
+                                        ("interface", "adhesion", "delta", "interface_points")):
+        rows = [s for s in samples.values() if s["test"] == test]
+        if not rows:
+            continue
+        sig = np.array([s["normal_stress_Pa"] for s in rows])
+        peak = np.array([s["peak_shear_Pa"] for s in rows])
+        resid = np.array([s["residual_shear_Pa"] for s in rows])
+        out.update(fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name))
+        res_fit = fit_mohr_coulomb(sig, resid, cfg.confidence).to_dict(c_name, phi_name)
+        out["residual" if test == "soil" else "interface_residual"] = res_fit
+        out[key] = [[float(a), float(b), float(c)] for a, b, c in zip(sig, peak, resid)]
+    return out
+
+
+def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> dict[str, Any]:
+    """Run (or continue) every sample of ``cfg`` in ``folder``; returns and writes summary.json."""
+    if folder.summary.is_file():
+        return json.loads(folder.summary.read_text())
+    cells = {"soil": shear_cell(cfg, False), "interface": shear_cell(cfg, True)}
+
+    def build(name, k):
+        test, _, rep = _parse(name)
+        height = 0.5 * cfg.box_height if test == "interface" else cfg.box_height
+        return new_sample(cfg, cells[test], height, cfg.seed + rep)
+
+    samples = run_samples(folder, cfg, sample_names(cfg), build, _proceed(cfg), show=show, every=every)
+    summary = summarize_shear(cfg, samples)
+    folder.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def start_shear(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
+                checkpoint_every_s: float | None = None) -> dict[str, Any]:
+    """``discforce dem lab shear``: the samples of a ``kind = "lab-shear"`` config in the run folder ``out``."""
+    folder, cfg = start_lab("lab-shear", config_file, out, overwrite)
+    every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
+    return shear(cfg, folder, show=show, every=every)
+
+
+def resume_shear(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
+    cfg = with_bed(load_lab_config(folder))
+    return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
