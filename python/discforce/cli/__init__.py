@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import typer
 
-from discforce.cli import analytical, dem, paper, repose, validate
+from discforce.cli import analytical, calibrate, dem, lab, paper, repose, soil, validate
 from discforce.errors import ConfigError
 
 app = typer.Typer(
@@ -24,7 +24,15 @@ for _module in (analytical, paper, validate):
 _dem_app = typer.Typer(no_args_is_help=True, help="DEM scenarios: soil-bin bed, disc run, resume, angle of repose.")
 dem.commands.register(_dem_app)
 repose.commands.register(_dem_app)
+_lab_app = typer.Typer(no_args_is_help=True, help="The virtual soil laboratory: direct shear, confined "
+                       "compression, cone penetrometer.")
+lab.commands.register(_lab_app)
+_dem_app.add_typer(_lab_app, name="lab")
 app.add_typer(_dem_app, name="dem")
+calibrate.commands.register(app)
+_soil_app = typer.Typer(no_args_is_help=True, help="Soil files for the analytical model.")
+soil.commands.register(_soil_app)
+app.add_typer(_soil_app, name="soil")
 
 
 def main(argv: list[str] | None = None) -> int:

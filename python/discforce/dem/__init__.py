@@ -9,6 +9,7 @@ extension ``discforce._core``; everything else is the scenarios, their runner an
     summary = dem.resume("runs/q45")                                              # after a stop
     s = dem.load_disc_run_summary("runs/q45")                                     # typed summary.json
     result = dem.run_repose(dem.load_scenario("examples/repose/quick.toml"))      # angle of repose
+    s = dem.run_shear(dem.load_scenario("examples/lab/shear.toml"), "runs/shear")  # laboratory tests
 """
 
 from discforce.config.dem import (
@@ -35,6 +36,10 @@ from discforce.dem.engine import (
 from discforce.dem.runner import Interrupted, ResumeError, RunFolder
 from discforce.dem.scenarios import Scenario, kinds, resume, scenario, start
 from discforce.dem.scenarios.repose import FillResult, ReposeResult, quick_config, run_repose
+from discforce.config.lab import CompressionConfig, ConeConfig, ShearConfig
+from discforce.dem.scenarios.lab_compress import run_compression
+from discforce.dem.scenarios.lab_cone import run_cone
+from discforce.dem.scenarios.lab_shear import run_shear
 from discforce.dem.summary import DiscRunSummary, RunSetting, load_disc_run_summary
 
 __all__ = [
@@ -44,4 +49,5 @@ __all__ = [
     "Interrupted", "ResumeError", "RunFolder", "Scenario", "kinds", "resume", "scenario", "start",
     "FillResult", "ReposeResult", "quick_config", "run_repose",
     "DiscRunSummary", "RunSetting", "load_disc_run_summary",
+    "ShearConfig", "CompressionConfig", "ConeConfig", "run_shear", "run_compression", "run_cone",
 ]

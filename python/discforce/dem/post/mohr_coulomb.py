@@ -49,7 +49,9 @@ class MohrCoulombFit:
     def to_dict(self, c_name: str = "cohesion", phi_name: str = "phi") -> dict[str, object]:
         return {f"{c_name}_Pa": self.cohesion, f"{phi_name}_deg": math.degrees(self.phi),
                 f"{c_name}_ci_Pa": list(self.cohesion_ci), f"{phi_name}_ci_deg": [math.degrees(x) for x in self.phi_ci],
-                f"{c_name}_se_Pa": self.cohesion_se, "confidence": self.confidence, "n_points": self.n,
+                f"{c_name}_se_Pa": self.cohesion_se,
+                f"{phi_name}_se_deg": math.degrees(self.slope_se / (1.0 + self.slope ** 2)),
+                "confidence": self.confidence, "n_points": self.n,
                 "residual_sd_Pa": self.residual_sd}
 
 

@@ -48,7 +48,7 @@ from discforce.dem.scenarios.lab_cell import (
     with_bed,
 )
 
-__all__ = ["CompressionResult", "compression_cell", "start_compress", "resume_compress", "compress",
+__all__ = ["run_compression", "CompressionResult", "compression_cell", "start_compress", "resume_compress", "compress",
            "CONTACT_LOST_RECORDS", "RING_WALL"]
 
 CONTACT_LOST_RECORDS = 3  # records of zero plate force that end the unloading (choice)
@@ -165,3 +165,11 @@ def start_compress(config_file: str | Path, out: str | Path, *, overwrite: bool 
 def resume_compress(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
     cfg = with_bed(load_lab_config(folder))
     return compress(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+
+
+def run_compression(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
+    """The confined compression test of a config object in the folder ``path`` (created; a rerun continues from its
+    checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
+    folder = RunFolder(path)
+    folder.path.mkdir(parents=True, exist_ok=True)
+    return compress(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))

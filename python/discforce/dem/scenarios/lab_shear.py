@@ -26,7 +26,11 @@ Stages of one sample
    (floor and lower ring; on the floor alone for the interface), F_plate the plate's vertical force,
    W_above the weight of the particles above the shear plane (none for the interface) and A(delta)
    the overlap of the two rings' circles, 2 R^2 acos(delta / 2R) - (delta / 2) sqrt(4 R^2 - delta^2)
-   (the steel face's area does not shrink: A = pi R^2 for the interface).
+   (the steel face's area does not shrink: A = pi R^2 for the interface). At every record the servo's
+   target force becomes sigma_n A(delta) - W_above, so that sigma stays at sigma_n as the plane shrinks.
+   The plate is of the cells' lubricated steel: fixed in x while the upper half moves, a plate with
+   friction would shear the upper half itself (in a trial its friction took a third of the ring's
+   force).
 
 Result
 ------
@@ -48,10 +52,9 @@ import numpy as np
 
 from discforce.config.constants import G, STEEL
 from discforce.config.lab import ShearConfig
-from discforce.dem.post.mohr_coulomb import fit_mohr_coulomb, peak_and_residual
+from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_mohr_coulomb, peak_and_residual
 from discforce.dem.runner import RunFolder, checkpoint_interval
 from discforce.dem.scenarios.lab_cell import (
-    PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
     load_lab_config,
@@ -64,9 +67,12 @@ from discforce.dem.scenarios.lab_cell import (
     with_bed,
 )
 
-__all__ = ["shear_cell", "overlap_area", "sample_names", "shear", "summarize_shear", "start_shear",
+__all__ = ["run_shear", "shear_cell", "overlap_area", "sample_names", "shear", "summarize_shear", "start_shear",
            "resume_shear"]
 
+
+
+SERVO_STABILITY = 0.05  # gain x stiffness x dt of the servo (choice: well below 1, the stability limit)
 
 
 def overlap_area(radius: float, delta: float) -> float:
@@ -92,10 +98,20 @@ def shear_cell(cfg: ShearConfig, interface: bool) -> Cell:
     bodies.append(({"shape": "pipe", "radius": R, "height": upper_h, "wall": reach},
                    (0.0, 0.0, base + 0.5 * upper_h), WALL_MATERIAL))
     plate_z = base + upper_h + 2.0 * plate["half"][2]
-    bodies.append((plate, (0.0, 0.0, plate_z), PLATE_MATERIAL))
+    bodies.append((plate, (0.0, 0.0, plate_z), WALL_MATERIAL))
     side = R + 2.0 * reach + pad + cfg.displacement
     return Cell(bodies=tuple(bodies), plate=len(bodies) - 1, radius=R, domain_min=(-side, -side, -pad),
                 domain_max=(side, side, plate_z + 2.0 * plate["half"][2] + pad + 4.0 * H))
+
+
+def servo_gain(cfg: ShearConfig, dt: float, interface: bool) -> float:
+    """The servo's gain (m/s/Pa): :data:`SERVO_STABILITY` / (k dt), k = 5 Y / (4 e^2 h) (Pa/m) the sample's
+    unloading stiffness per area estimated for equal spheres (K2 = 5 r_eq Y / e^2 per contact, one
+    contact per (2r)^2 of area, h / 2r layers in series over the sample's height h)."""
+    e = cfg.contact.soil_soil.restitution
+    h = 0.5 * cfg.box_height if interface else cfg.box_height
+    k = 5.0 * cfg.contact.soil.yield_strength / (4.0 * e * e * h)
+    return SERVO_STABILITY / (k * dt)
 
 
 def sample_names(cfg: ShearConfig) -> list[str]:
@@ -124,7 +140,7 @@ def _proceed(cfg: ShearConfig):
         if runner.state.stage == "prepared":
             w.set_body_motion(cell.plate, {"kind": "servo_plate", "normal": (0.0, 0.0, -1.0),
                                            "target_pressure": sigma_n, "area": cell.area,
-                                           "gain": cfg.servo_max_speed / sigma_n, "max_speed": cfg.servo_max_speed})
+                                           "gain": servo_gain(cfg, dt, interface), "max_speed": cfg.servo_max_speed})
             runner.next_stage("unload", n_max=steps_for(cfg.servo_hold_time, dt))
         if runner.state.stage == "unload":
             runner.run_stage(int(runner.state.data["n_max"]), steps_for(1e-3, dt), lambda done: (False, None), "unload")
@@ -141,6 +157,9 @@ def _proceed(cfg: ShearConfig):
                 above = 0.0 if interface else float(m[w.positions()[:, 2] > plane_z].sum()) * G
                 sigma = (float(w.body_force(cell.plate)[2]) + above) / area
                 rows.append([delta, fx / area, sigma])
+                motion = w.body_motion(cell.plate)  # the plate's force that keeps sigma_n on the shrinking plane
+                motion["target_pressure"] = max(sigma_n * area - above, 0.05 * sigma_n * area) / cell.area
+                w.set_body_motion(cell.plate, motion)
                 return False, {"rows": rows}
 
             runner.run_stage(int(runner.state.data["n_max"]), steps_for(cfg.record_step / cfg.shear_speed, dt), on,
@@ -149,7 +168,12 @@ def _proceed(cfg: ShearConfig):
             runner.next_stage("done")
         rows = np.array(runner.state.data["rows"], dtype=float)
         peak, at, resid, resid_se = peak_and_residual(rows[:, 0], rows[:, 1], cfg.residual_fraction)
-        return {"test": test, "target_normal_stress_Pa": sigma_n, "normal_stress_Pa": float(rows[:, 2].mean()),
+        i_peak = int(np.argmin(np.abs(rows[:, 0] - at)))
+        lo = max(i_peak - PEAK_SMOOTHING // 2, 0)
+        tail = rows[:, 0] >= rows[-1, 0] - cfg.residual_fraction * (rows[-1, 0] - rows[0, 0])
+        return {"test": test, "target_normal_stress_Pa": sigma_n,
+                "normal_stress_Pa": float(rows[lo:i_peak + PEAK_SMOOTHING // 2 + 1, 2].mean()),
+                "residual_normal_stress_Pa": float(rows[tail, 2].mean()),
                 "normal_stress_sd_Pa": float(rows[:, 2].std()), "peak_shear_Pa": peak, "peak_displacement_m": at,
                 "residual_shear_Pa": resid, "residual_se_Pa": resid_se,
                 "compact_pressure_Pa": runner.state.data.get("compact_pressure_Pa"),
@@ -172,12 +196,13 @@ def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dic
         if not rows:
             continue
         sig = np.array([s["normal_stress_Pa"] for s in rows])
+        sig_r = np.array([s["residual_normal_stress_Pa"] for s in rows])
         peak = np.array([s["peak_shear_Pa"] for s in rows])
         resid = np.array([s["residual_shear_Pa"] for s in rows])
         out.update(fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name))
-        res_fit = fit_mohr_coulomb(sig, resid, cfg.confidence).to_dict(c_name, phi_name)
+        res_fit = fit_mohr_coulomb(sig_r, resid, cfg.confidence).to_dict(c_name, phi_name)
         out["residual" if test == "soil" else "interface_residual"] = res_fit
-        out[key] = [[float(a), float(b), float(c)] for a, b, c in zip(sig, peak, resid)]
+        out[key] = [[float(a), float(b), float(c), float(d)] for a, b, c, d in zip(sig, peak, sig_r, resid)]
     return out
 
 
@@ -209,3 +234,11 @@ def start_shear(config_file: str | Path, out: str | Path, *, overwrite: bool = F
 def resume_shear(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
     cfg = with_bed(load_lab_config(folder))
     return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+
+
+def run_shear(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
+    """The direct shear test of a config object in the folder ``path`` (created; a rerun continues from its
+    checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
+    folder = RunFolder(path)
+    folder.path.mkdir(parents=True, exist_ok=True)
+    return shear(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))

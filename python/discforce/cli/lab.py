@@ -1,0 +1,121 @@
+"""``discforce dem lab``: the virtual soil laboratory (direct shear, confined compression, cone penetrometer).
+
+* ``discforce dem lab shear CONFIG [--out DIR] [--json]``: c, phi (and c_a, delta) with their intervals;
+* ``discforce dem lab compress CONFIG [--out DIR] [--json]``: stress against bulk density;
+* ``discforce dem lab cone CONFIG [--out DIR] [--json]``: cone index against depth.
+
+Each runs in a run folder (checkpoints; ``discforce dem resume DIR`` continues it) and writes
+summary.json there. Exit codes as ``discforce dem``'s.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import typer
+
+from discforce.cli._common import Commands, default_out, show_progress
+from discforce.cli.dem import _guard
+
+commands = Commands()
+
+
+def _emit(summary: dict[str, Any], json_out: bool, lines: list[str]) -> None:
+    if json_out:
+        typer.echo(json.dumps(summary, indent=2))
+    else:
+        for line in lines:
+            typer.echo(line)
+
+
+def _interval(lo: float, hi: float, fmt: str) -> str:
+    return f"[{format(lo, fmt)}, {format(hi, fmt)}]"
+
+
+def shear_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
+    lines = [f"direct shear in {folder}: bulk density {s['bulk_density_kg_m3']:.0f} kg/m^3, Y "
+             f"{s['yield_strength_Pa']:.3g} Pa, xi soil-soil {s['cohesion_energy_density_J_m3']:g} J/m^3 "
+             f"(F = xi pi a^2), soil-steel {s['adhesion_energy_density_J_m3']:g} J/m^3; {wall:.0f} s"]
+    conf = f"{100 * s['confidence']:g} %"
+    if "cohesion_Pa" in s:
+        lines.append(f"  soil-soil (peak):     c   = {s['cohesion_Pa']:8.0f} Pa {_interval(*s['cohesion_ci_Pa'], '.0f')}, "
+                     f"phi   = {s['phi_deg']:5.1f} deg {_interval(*s['phi_ci_deg'], '.1f')} ({conf})")
+        r = s["residual"]
+        lines.append(f"  soil-soil (residual): c   = {r['cohesion_Pa']:8.0f} Pa {_interval(*r['cohesion_ci_Pa'], '.0f')}, "
+                     f"phi   = {r['phi_deg']:5.1f} deg {_interval(*r['phi_ci_deg'], '.1f')}")
+        for sig, peak, sig_r, res in s["points"]:
+            lines.append(f"    sigma_n {sig:9.0f} Pa: peak {peak:9.0f} Pa; residual {res:9.0f} Pa at {sig_r:9.0f} Pa")
+    if "adhesion_Pa" in s:
+        lines.append(f"  soil-steel (peak):    c_a = {s['adhesion_Pa']:8.0f} Pa {_interval(*s['adhesion_ci_Pa'], '.0f')}, "
+                     f"delta = {s['delta_deg']:5.1f} deg {_interval(*s['delta_ci_deg'], '.1f')} ({conf})")
+        for sig, peak, sig_r, res in s["interface_points"]:
+            lines.append(f"    sigma_n {sig:9.0f} Pa: peak {peak:9.0f} Pa; residual {res:9.0f} Pa at {sig_r:9.0f} Pa")
+    return lines
+
+
+@commands("shear")
+def shear_cmd(
+    config: Path = typer.Argument(..., help="A direct shear config (kind = \"lab-shear\")."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
+    json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+) -> None:
+    """Direct shear test: peak and residual shear stress per normal stress, Mohr-Coulomb fit with intervals."""
+    from discforce.dem.scenarios.lab_shear import start_shear
+
+    folder = out if out is not None else default_out(config)
+    t0 = time.perf_counter()
+    s = _guard(lambda: start_shear(config, folder, overwrite=overwrite, show=show_progress(json_out)), folder)
+    _emit(s, json_out, shear_lines(s, folder, time.perf_counter() - t0))
+
+
+@commands("compress")
+def compress_cmd(
+    config: Path = typer.Argument(..., help="A confined compression config (kind = \"lab-compress\")."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
+    json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+) -> None:
+    """Confined compression: vertical stress against bulk density, loading and unloading."""
+    from discforce.dem.scenarios.lab_compress import start_compress
+
+    folder = out if out is not None else default_out(config)
+    t0 = time.perf_counter()
+    s = _guard(lambda: start_compress(config, folder, overwrite=overwrite, show=show_progress(json_out)), folder)
+    st = s["stress_at_density_Pa"]
+    lines = [f"confined compression in {folder}: {s['particles']} particles of radius "
+             f"{1e3 * s['particle_radius_m']:g} mm, Y {s['yield_strength_Pa']:.3g} Pa; {time.perf_counter() - t0:.0f} s",
+             f"  stress at {s['bulk_density_kg_m3']:.0f} kg/m^3 (loading): "
+             + (f"{st:.4g} Pa ({st / s['yield_strength_Pa']:.3g} Y)" if st is not None else "not reached"),
+             f"  settled {s['settled_density_kg_m3']:.0f} kg/m^3, loaded to {s['max_density_kg_m3']:.0f} kg/m^3 at "
+             f"{s['max_stress_Pa']:.4g} Pa, plate lost the soil at "
+             + (f"{s['rebound_density_kg_m3']:.0f} kg/m^3" if s["rebound_density_kg_m3"] else "-")]
+    _emit(s, json_out, lines)
+
+
+@commands("cone")
+def cone_cmd(
+    config: Path = typer.Argument(..., help="A cone penetrometer config (kind = \"lab-cone\")."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
+    json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+) -> None:
+    """Cone penetrometer: cone index against depth, with the cone-to-particle size ratio."""
+    from discforce.dem.scenarios.lab_cone import start_cone
+
+    folder = out if out is not None else default_out(config)
+    t0 = time.perf_counter()
+    s = _guard(lambda: start_cone(config, folder, overwrite=overwrite, show=show_progress(json_out)), folder)
+    mean = s["mean_cone_index_Pa"]
+    lines = [f"cone penetrometer in {folder}: cone {1e3 * s['cone_diameter_m']:.2f} mm, particles "
+             f"{1e3 * s['particle_diameter_m']:g} mm: size ratio {s['size_ratio']:.2f}; {time.perf_counter() - t0:.0f} s"]
+    if s["size_ratio_note"]:
+        lines.append(f"  note: {s['size_ratio_note']}")
+    lines.append("  mean cone index below one cone height: " + (f"{mean / 1e3:.1f} kPa" if mean is not None else "-"))
+    lines += [f"    depth {1e3 * p['depth_m']:6.1f} mm: {p['cone_index_Pa'] / 1e3:9.1f} kPa (sd {p['cone_index_sd_Pa'] / 1e3:.1f})"
+              for p in s["profile"]]
+    _emit(s, json_out, lines)
+
