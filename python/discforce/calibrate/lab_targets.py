@@ -106,7 +106,7 @@ def _unit_value(quantity: str, value: Any, field: str) -> float:
         v: kind
 
     x = validate(_V, {"v": value}, field).v
-    return math.degrees(x) if quantity.endswith("angle") or quantity == "angle_of_repose" else x
+    return round(math.degrees(x), 12) if quantity.endswith("angle") or quantity == "angle_of_repose" else x
 
 
 def load_targets(path: str | Path) -> TargetsFile:

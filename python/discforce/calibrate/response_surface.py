@@ -223,9 +223,13 @@ def search(params: Sequence[Parameter], targets: Sequence[Target],
         raise ConfigError("parameters", d, "give at least one parameter and one target")
     if initial < 2 or trials < initial:
         raise ConfigError("search.initial", initial, f"allowed range 2 <= initial <= trials = {trials}")
+    import warnings
+
     sobol = qmc.Sobol(d, scramble=True, seed=seed)
-    design = list(sobol.random(initial))
-    spare = list(sobol.random(max(trials, 8)))
+    with warnings.catch_warnings():  # balance needs 2^m points; a budget of trials rarely is one
+        warnings.simplefilter("ignore", UserWarning)
+        design = list(sobol.random(initial))
+        spare = list(sobol.random(max(trials, 8)))
     done: list[Trial] = []
     us: list[np.ndarray] = []
 
