@@ -210,7 +210,8 @@ class ConeConfig(LabSample):
     cone_apex_angle: Angle(5.0, 120.0) = _param(30.0, "Apex angle of the cone (deg).", ASABE)
     shaft_diameter: Length(0.0, 1.0) = _param("15.88 mm", "Shaft diameter.", f"{ASABE}, large cone")
     penetration_speed: Speed(0.0, 10.0) = _param("30 mm/s", "Cone speed.", f"{ASABE}: 1829 mm/min")
-    max_depth: Length(0.0, 10.0) = _param("100 mm", "Depth of the cone's base at the end.", "choice")
+    max_depth: Length(0.0, 10.0) = _param("100 mm", "Depth of the cone's base at the end (its tip is a cone "
+                                          "height deeper).", "choice")
     depth_step: Length(0.0, 1.0) = _param("5 mm", "Depth bins of the profile.", "choice")
     relax_time: Time() = _param("0.1 s", "Relaxation after the plate is lifted off.", "choice")
 
@@ -219,8 +220,10 @@ class ConeConfig(LabSample):
         self._fits(self.cell_diameter, "cell_diameter", 6.0)
         if self.shaft_diameter > self.cone_diameter:
             raise ValueError("shaft_diameter: allowed range value <= cone_diameter")
-        if self.max_depth > self.sample_height - 2.0 * self.r_max:
-            raise ValueError("max_depth: allowed range value <= sample_height - one particle diameter")
+        if self.max_depth + self.cone_height > self.sample_height - 4.0 * self.r_max:
+            raise ValueError(f"max_depth: allowed range value <= sample_height - cone height - two particle "
+                             f"diameters = {self.sample_height - self.cone_height - 4.0 * self.r_max:g} m "
+                             "(the tip stays off the floor)")
         if 4.0 * self.cone_diameter > self.cell_diameter:
             raise ValueError("cone_diameter: allowed range value <= cell_diameter / 4 (wall effect)")
         return self

@@ -21,9 +21,18 @@ Stages of one sample
    held for ``servo_hold_time``.
 3. **Shear**: the upper ring moves along +x at ``shear_speed`` by ``shear_displacement``; the servo
    keeps the plate's pressure. Every ``record_step`` of displacement a record holds the displacement
-   delta, the shear stress tau = F_x / A(delta) and the normal stress on the shear plane
-   sigma = (F_plate + W_above) / A(delta), with F_x the soil's horizontal force on the lower half
-   (floor and lower ring; on the floor alone for the interface), F_plate the plate's vertical force,
+   delta and the stresses on the shear plane: tau and sigma are the horizontal and vertical components
+   of the force that the particles above the plane z = H/2 exert on those below it through their
+   contacts (:func:`across_plane`), over A(delta); for the interface, the soil's force on the steel face
+   over its area. The force on the lower half of the box (what a laboratory's load cell reads), F_x /
+   A(delta), and the plate's stress (F_plate + W_above) / A(delta) are recorded beside them
+   (``box_shear_Pa``, ``box_normal_Pa``): with coarse particles they differ, because the rings' rims
+   carry force. In a trial (10 mm spheres, a 150 mm box) the particles of the upper half that straddle
+   the gap rode over the lower ring's inner edge and pushed it along, so that the box's force grew
+   steadily with the displacement whatever the normal stress and made an intercept of 1.2 kPa with no
+   cohesion at all; the force across the plane is the soil's own. Here F_x is the soil's horizontal
+   force on the lower half (floor and lower ring; on the floor alone for the interface), F_plate the
+   plate's vertical force,
    W_above the weight of the particles above the shear plane (none for the interface) and A(delta)
    the overlap of the two rings' circles, 2 R^2 acos(delta / 2R) - (delta / 2) sqrt(4 R^2 - delta^2)
    (the steel face's area does not shrink: A = pi R^2 for the interface). At every record the servo's
@@ -104,6 +113,23 @@ def shear_cell(cfg: ShearConfig, interface: bool) -> Cell:
                 domain_max=(side, side, plate_z + 2.0 * plate["half"][2] + pad + 4.0 * H))
 
 
+def across_plane(world, plane_z: float, area: float) -> tuple[float, float]:
+    """(tau, sigma) on the plane z = plane_z from the contacts between particles whose centres lie on
+    either side of it: the upper particles' force on the lower ones, over ``area`` (module notes)."""
+    c = world.contacts()
+    pp = c["body"] < 0
+    if not pp.any():
+        return 0.0, 0.0
+    ids = world.ids()
+    z = np.empty(int(ids.max()) + 1)
+    z[ids] = world.positions()[:, 2]
+    a, b, f = c["a"][pp], c["b"][pp], c["force"][pp]
+    a_low, b_low = z[a] < plane_z, z[b] < plane_z
+    sign = np.where(a_low & ~b_low, 1.0, np.where(~a_low & b_low, -1.0, 0.0))  # force on the lower one
+    total = (sign[:, None] * f).sum(axis=0)
+    return float(total[0]) / area, -float(total[2]) / area
+
+
 def servo_gain(cfg: ShearConfig, dt: float, interface: bool) -> float:
     """The servo's gain (m/s/Pa): :data:`SERVO_STABILITY` / (k dt), k = 5 Y / (4 e^2 h) (Pa/m) the sample's
     unloading stiffness per area estimated for equal spheres (K2 = 5 r_eq Y / e^2 per contact, one
@@ -155,8 +181,13 @@ def _proceed(cfg: ShearConfig):
                 area = cell.area if interface else overlap_area(R, delta)
                 fx = sum(float(w.body_force(b)[0]) for b in lower)
                 above = 0.0 if interface else float(m[w.positions()[:, 2] > plane_z].sum()) * G
-                sigma = (float(w.body_force(cell.plate)[2]) + above) / area
-                rows.append([delta, fx / area, sigma])
+                sigma_box = (float(w.body_force(cell.plate)[2]) + above) / area
+                if interface:
+                    f = w.body_force(0)
+                    tau, sigma = float(f[0]) / area, -float(f[2]) / area
+                else:
+                    tau, sigma = across_plane(w, plane_z, area)
+                rows.append([delta, tau, sigma, fx / area, sigma_box])
                 motion = w.body_motion(cell.plate)  # the plate's force that keeps sigma_n on the shrinking plane
                 motion["target_pressure"] = max(sigma_n * area - above, 0.05 * sigma_n * area) / cell.area
                 w.set_body_motion(cell.plate, motion)
@@ -171,7 +202,9 @@ def _proceed(cfg: ShearConfig):
         i_peak = int(np.argmin(np.abs(rows[:, 0] - at)))
         lo = max(i_peak - PEAK_SMOOTHING // 2, 0)
         tail = rows[:, 0] >= rows[-1, 0] - cfg.residual_fraction * (rows[-1, 0] - rows[0, 0])
-        return {"test": test, "target_normal_stress_Pa": sigma_n,
+        box_peak = float(np.max(rows[:, 3]))
+        return {"test": test, "target_normal_stress_Pa": sigma_n, "box_peak_shear_Pa": box_peak,
+                "box_normal_stress_Pa": float(rows[:, 4].mean()),
                 "normal_stress_Pa": float(rows[lo:i_peak + PEAK_SMOOTHING // 2 + 1, 2].mean()),
                 "residual_normal_stress_Pa": float(rows[tail, 2].mean()),
                 "normal_stress_sd_Pa": float(rows[:, 2].std()), "peak_shear_Pa": peak, "peak_displacement_m": at,

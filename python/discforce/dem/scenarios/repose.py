@@ -11,7 +11,8 @@ The rig (frame: z up, tray axis at x = y = 0)
   its rim falls away, as over the edge of a bench, instead of piling up around the 22.5 mm rim (a full
   pipe holds about four times the heap, and that excess would bury the rim on a floor).
 - **Catch box**: an open steel box under the tray, its floor :data:`CATCH_DEPTH` below the tray top
-  and its walls :data:`CATCH_HALF_WIDTH` from the axis, so the spilt soil comes to rest inside the
+  and its walls :data:`CATCH_HALF_WIDTH` from the axis (both scaled with a tray larger than the paper's,
+  in proportion to its diameter), so the spilt soil comes to rest inside the
   domain (the engine stops a run when a particle leaves its domain, and it has no way to delete one).
   The spilt soil is excluded from the rest test and from the fit (only particles above the tray top
   and within its radius are the heap).
@@ -302,8 +303,10 @@ def build_rig(cfg: ReposeConfig, seed: int) -> Rig:
     top = float(pos[:, 2].max()) + r_max
     pipe_top = tray_top + cfg.pipe_length
     ceiling = max(top, pipe_top) + cfg.lift_height + 0.05
-    half = CATCH_HALF_WIDTH + 0.05
-    world = build_world(cfg.contact, (-half, -half, tray_top - CATCH_DEPTH - 0.05), (half, half, ceiling),
+    scale = max(1.0, cfg.tray_diameter / 0.2)  # the paper's tray is 200 mm: a larger rig, a larger box
+    catch_half, catch_depth = CATCH_HALF_WIDTH * scale, CATCH_DEPTH * scale
+    half = catch_half + 0.05
+    world = build_world(cfg.contact, (-half, -half, tray_top - catch_depth - 0.05), (half, half, ceiling),
                         threads=cfg.threads or os.cpu_count() or 1)
     fixed = {"kind": "fixed"}
     ident = (1.0, 0.0, 0.0, 0.0)
@@ -311,9 +314,9 @@ def build_rig(cfg: ReposeConfig, seed: int) -> Rig:
     world.add_body(tray, (0.0, 0.0, tray_top - 0.5 * cfg.tray_height), ident, STEEL, fixed)
     pipe = Shape.pipe(0.5 * cfg.pipe_diameter, cfg.pipe_length, PIPE_WALL)
     pipe_index = world.add_body(pipe, (0.0, 0.0, tray_top + 0.5 * cfg.pipe_length), ident, STEEL, fixed)
-    catch_h = 0.5 * (CATCH_DEPTH - cfg.tray_height - 0.02)  # walls stop 20 mm below the tray's foot
-    catch = Shape.container((CATCH_HALF_WIDTH, CATCH_HALF_WIDTH, catch_h), True)
-    world.add_body(catch, (0.0, 0.0, tray_top - CATCH_DEPTH + catch_h), ident, STEEL, fixed)
+    catch_h = 0.5 * (catch_depth - cfg.tray_height - 0.02)  # walls stop 20 mm below the tray's foot
+    catch = Shape.container((catch_half, catch_half, catch_h), True)
+    world.add_body(catch, (0.0, 0.0, tray_top - catch_depth + catch_h), ident, STEEL, fixed)
     world.add_particles(np.ascontiguousarray(pos), np.ascontiguousarray(radii),
                         np.full(len(radii), SOIL, dtype=np.uint16))
     if cfg.time_step is not None:

@@ -1,0 +1,75 @@
+"""Direct shear in DEM at a small scale: what compaction and cohesion energy do to the fitted cohesion.
+
+Small scale (seconds a sample): 10 mm spheres in a 150 mm box, 80 mm high (about 240 particles),
+Y = 1e5 Pa (a soft spring: a time step 10 x the default's, and cohesion-to-spring ratio 2 pi xi / (5 Y)
+of 11 % at xi = 9000 J/m^3, 100 x the default's, so that cohesion shows), normal stresses 4, 8, 12 kPa,
+20 mm of shear. The samples of the three configs below share their fills (same seeds).
+"""
+
+import math
+
+import pytest
+
+from discforce import dem
+from discforce.config.schema import validate
+from discforce.dem.scenarios.lab_shear import overlap_area, sample_names
+
+SMALL = {"kind": "lab-shear", "psd": {"kind": "mono", "radius": "10 mm"}, "box_diameter": "150 mm",
+         "box_height": "80 mm", "normal_stresses": ["4 kPa", "8 kPa", "12 kPa"], "interface": False,
+         "shear_displacement": "20 mm", "preparation": {"compact_speed": "0.3 m/s"},
+         "contact": {"soil": {"yield_strength": 1e5}, "soil_soil": {"cohesion_energy_density": 0.0}}}
+
+
+def _cfg(xi, consolidation):
+    data = {**SMALL, "consolidation": consolidation,
+            "contact": {**SMALL["contact"], "soil_soil": {"cohesion_energy_density": xi}}}
+    return validate(dem.ShearConfig, data)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("shear")
+    return {key: dem.run_shear(_cfg(xi, mode), root / f"{mode}-{xi:g}")
+            for key, xi, mode in (("nc0", 0.0, "normal_stress"), ("oc0", 0.0, "density"),
+                                  ("oc9000", 9000.0, "density"))}
+
+
+def test_overlap_area_of_two_circles():
+    R = 0.075
+    assert overlap_area(R, 0.0) == pytest.approx(math.pi * R * R, rel=1e-12)
+    assert overlap_area(R, 2 * R) == pytest.approx(0.0, abs=1e-15)
+    # lens of two unit circles at distance 1: 2 pi / 3 - sqrt(3) / 2
+    assert overlap_area(1.0, 1.0) == pytest.approx(2 * math.pi / 3 - math.sqrt(3) / 2, rel=1e-12)
+
+
+def test_sample_names_cover_every_test_stress_and_replicate():
+    cfg = validate(dem.ShearConfig, {**SMALL, "interface": True, "replicates": 2})
+    names = sample_names(cfg)
+    assert len(names) == 2 * 3 * 2 and len(set(names)) == len(names)
+
+
+@pytest.mark.slow
+def test_the_plane_stresses_follow_the_servo(runs):
+    for s in runs.values():
+        for sig, _, sig_r, _ in s["points"]:
+            # the servo holds sigma_n on the shrinking plane; sigma across it scatters with the contacts
+            # of about 240 particles and lags the sample's contraction: within 25 %
+            assert min(abs(sig / t - 1.0) for t in (4e3, 8e3, 12e3)) < 0.25
+        assert 10.0 < s["phi_deg"] < 45.0
+
+
+@pytest.mark.slow
+def test_compaction_to_the_bed_density_gives_cohesion_without_cohesion_energy(runs):
+    nc, oc = runs["nc0"], runs["oc0"]
+    # compacted to 1860 kg/m^3 (about 25 kPa at Y = 1e5 Pa) and unloaded to 4..12 kPa, the packing's
+    # plastic overlaps interlock: an intercept well above the normally consolidated one, by more than
+    # twice their combined standard error
+    diff = oc["cohesion_Pa"] - nc["cohesion_Pa"]
+    assert diff > 2.0 * math.hypot(oc["cohesion_se_Pa"], nc["cohesion_se_Pa"]), (oc["cohesion_Pa"], nc["cohesion_Pa"])
+
+
+@pytest.mark.slow
+def test_cohesion_energy_raises_the_fitted_cohesion_on_the_same_fills(runs):
+    oc0, oc9 = runs["oc0"], runs["oc9000"]
+    assert oc9["cohesion_Pa"] > oc0["cohesion_Pa"]
+    assert oc9["cohesion_energy_density_J_m3"] == 9000.0 and oc0["cohesion_energy_density_J_m3"] == 0.0
