@@ -99,8 +99,9 @@ class ShearConfig(LabSample):
     the sample fills both to ``box_height`` at the bulk density (the shear plane at mid-height). After
     the compaction a servo-controlled top plate unloads the sample to the normal stress sigma_n and
     holds it there while the upper ring is pushed along +x at ``shear_speed`` for ``shear_displacement``.
-    The shear stress is the soil's horizontal force on the lower half over the area of the shear plane
-    (the overlap of the two rings' circles). The **interface** test puts a steel block in place of the
+    The shear and normal stresses are those across the shear plane: the force of the particles above
+    it on those below, through their contacts, over the plane's area (the overlap of the two rings'
+    circles); the box's own force is recorded beside them (:mod:`discforce.dem.scenarios.lab_shear`). The **interface** test puts a steel block in place of the
     lower half: the soil in the upper ring slides on steel (soil-steel adhesion c_a and friction
     angle delta).
     """
