@@ -14,7 +14,7 @@ from typing import Optional
 
 import typer
 
-from discforce.cli._common import Commands, console
+from discforce.cli._common import Commands, threads_option, use_threads, console
 from discforce.cli.dem import _guard
 
 commands = Commands()
@@ -27,8 +27,11 @@ def calibrate_cmd(
     workdir: Optional[Path] = typer.Option(None, "--workdir", help="Folder of the trials' run folders "
                                            "(default: beside the table, <table name>-runs)."),
     json_out: bool = typer.Option(False, "--json", help="Print the result (fitted values, residuals, trials) as JSON."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Fit DEM parameters to measured targets: a designed experiment, then response-surface steps."""
+    use_threads(threads)
+    use_threads(threads)
     from discforce.calibrate.lab_targets import load_targets, make_evaluator
     from discforce.calibrate.response_surface import TrialTable, search
 

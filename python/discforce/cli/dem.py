@@ -7,10 +7,12 @@
   (:mod:`discforce.dem.scenarios.disc_run`, folder layout in :mod:`discforce.dem.runner`).
 * ``discforce dem resume DIR``: continue a bed or a run from its last checkpoint, exactly.
 
-Exit codes: 0 done; 1 an engine error (one line naming the particle and step; the last checkpoint is
-kept, so the run can be resumed once the cause is fixed); 2 a config error (one line naming the field);
-130 interrupted (a checkpoint was written; the message gives the resume command). A progress bar
-with the ETA and the particle-steps per second shows when stdout is a terminal (not with --json).
+Exit codes: 0 done; 1 an engine or storage error (one line naming the particle and step, or the file;
+the last checkpoint is kept, so the run can be resumed once the cause is fixed); 2 a user mistake (one
+line naming the field, the file or the folder); 130 interrupted by Ctrl-C, 143 by SIGTERM (a checkpoint
+was written; the message gives the resume command). Progress goes to
+stderr (a live bar with the ETA and particle-steps per second on a terminal, else a line every half
+minute); stdout holds the result alone.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Any, Optional
 
 import typer
 
-from discforce.cli._common import Commands, default_out as _default_out, show_progress as _show
+from discforce.cli._common import Commands, default_out as _default_out, threads_option, use_threads
 
 commands = Commands()
 
@@ -33,10 +35,9 @@ def _err(message: str) -> None:
 
 
 def _guard(fn, folder: Path):
-    """Run ``fn()`` mapping the engine's errors, interrupts and config errors to one line and an exit code."""
+    """Run ``fn()`` mapping the engine's errors, interrupts and storage errors to one line and an exit code."""
     from discforce.dem.engine import DemError, InvalidInputError
-    from discforce.dem.runner import Interrupted
-    from discforce.dem.runner import ResumeError
+    from discforce.dem.runner import Interrupted, ResumeError, StorageError
     from discforce.errors import ConfigError, DiscforceError
 
     try:
@@ -45,18 +46,21 @@ def _guard(fn, folder: Path):
         raise  # the main entry prints it as one line and exits 2
     except Interrupted as exc:
         _err(f"interrupted: {exc}")
-        raise typer.Exit(code=130)
+        raise typer.Exit(code=143 if "SIGTERM" in str(exc) else 130)
     except KeyboardInterrupt:
         _err(f"interrupted; continue from the last checkpoint with: discforce dem resume {folder}")
         raise typer.Exit(code=130)
     except (DemError, InvalidInputError) as exc:
         _err(f"error: engine: {exc} (the last checkpoint in {folder} is kept)")
         raise typer.Exit(code=1)
-    except ResumeError as exc:
+    except (ResumeError, StorageError) as exc:
         _err(f"error: {exc}")
         raise typer.Exit(code=1)
     except DiscforceError as exc:
         _err(f"error: {exc}")
+        raise typer.Exit(code=1)
+    except OSError as exc:  # a file the run needs could not be read or written
+        _err(f"error: {exc.filename or folder}: {exc.strerror or exc}")
         raise typer.Exit(code=1)
 
 
@@ -93,13 +97,15 @@ def bed_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print the bed report as JSON."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Prepare a soil-bin bed: fill, settle, compact, release, relax; save bed.bin and bed.json."""
+    use_threads(threads)
     from discforce.dem.scenarios.bed import start_bed
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
-    bed = _guard(lambda: start_bed(config, folder, overwrite=overwrite, show=_show(json_out)), folder)
+    bed = _guard(lambda: start_bed(config, folder, overwrite=overwrite, show=True), folder)
     if json_out:
         typer.echo(json.dumps(bed.report, indent=2))
     else:
@@ -116,14 +122,16 @@ def run_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Tow a disc through a bed; log forces, snapshots; write the steady-state summary."""
+    use_threads(threads)
     from discforce.dem.scenarios.disc_run import start_run
 
     folder = out if out is not None else _default_out(config)
     t0 = time.perf_counter()
     s = _guard(lambda: start_run(config, folder, rotation=rotation, bed=bed, overwrite=overwrite,
-                                 show=_show(json_out)), folder)
+                                 show=True), folder)
     if json_out:
         typer.echo(json.dumps(s, indent=2))
     else:
@@ -134,12 +142,14 @@ def run_cmd(
 def resume_cmd(
     folder: Path = typer.Argument(..., help="A run folder of 'discforce dem bed' or 'discforce dem run'."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary (or bed report) as JSON."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Continue a bed or a disc run from its last checkpoint; the result is the same as without the stop."""
+    use_threads(threads)
     from discforce.dem import resume
 
     t0 = time.perf_counter()
-    res = _guard(lambda: resume(folder, show=_show(json_out)), folder)
+    res = _guard(lambda: resume(folder, show=True), folder)
     if json_out:
         typer.echo(json.dumps(res if isinstance(res, dict) else res.report, indent=2))
     elif isinstance(res, dict):

@@ -17,7 +17,7 @@ from typing import Any, Optional
 
 import typer
 
-from discforce.cli._common import Commands, default_out, show_progress
+from discforce.cli._common import Commands, default_out, threads_option, use_threads
 from discforce.cli.dem import _guard
 
 commands = Commands()
@@ -62,13 +62,15 @@ def shear_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Direct shear test: peak and residual shear stress per normal stress, Mohr-Coulomb fit with intervals."""
+    use_threads(threads)
     from discforce.dem.scenarios.lab_shear import start_shear
 
     folder = out if out is not None else default_out(config)
     t0 = time.perf_counter()
-    s = _guard(lambda: start_shear(config, folder, overwrite=overwrite, show=show_progress(json_out)), folder)
+    s = _guard(lambda: start_shear(config, folder, overwrite=overwrite, show=True), folder)
     _emit(s, json_out, shear_lines(s, folder, time.perf_counter() - t0))
 
 
@@ -78,13 +80,15 @@ def compress_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Confined compression: vertical stress against bulk density, loading and unloading."""
+    use_threads(threads)
     from discforce.dem.scenarios.lab_compress import start_compress
 
     folder = out if out is not None else default_out(config)
     t0 = time.perf_counter()
-    s = _guard(lambda: start_compress(config, folder, overwrite=overwrite, show=show_progress(json_out)), folder)
+    s = _guard(lambda: start_compress(config, folder, overwrite=overwrite, show=True), folder)
     st = s["stress_at_density_Pa"]
     lines = [f"confined compression in {folder}: {s['particles']} particles of radius "
              f"{1e3 * s['particle_radius_m']:g} mm, Y {s['yield_strength_Pa']:.3g} Pa; {time.perf_counter() - t0:.0f} s",
@@ -102,13 +106,15 @@ def cone_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Cone penetrometer: cone index against depth, with the cone-to-particle size ratio."""
+    use_threads(threads)
     from discforce.dem.scenarios.lab_cone import start_cone
 
     folder = out if out is not None else default_out(config)
     t0 = time.perf_counter()
-    s = _guard(lambda: start_cone(config, folder, overwrite=overwrite, show=show_progress(json_out)), folder)
+    s = _guard(lambda: start_cone(config, folder, overwrite=overwrite, show=True), folder)
     mean = s["mean_cone_index_Pa"]
     lines = [f"cone penetrometer in {folder}: cone {1e3 * s['cone_diameter_m']:.2f} mm, particles "
              f"{1e3 * s['particle_diameter_m']:g} mm: size ratio {s['size_ratio']:.2f}; {time.perf_counter() - t0:.0f} s"]

@@ -13,7 +13,7 @@ from typing import Optional
 
 import typer
 
-from discforce.cli._common import Commands
+from discforce.cli._common import Commands, threads_option, use_threads
 from discforce.cli.dem import _guard
 
 commands = Commands()
@@ -27,8 +27,10 @@ def from_dem(
     run_dir: Optional[Path] = typer.Option(None, "--run-dir", help="Run folder of the shear tests (default "
                                            "dem-runs/<soil file name>-shear; a rerun continues it)."),
     json_out: bool = typer.Option(False, "--json", help="Print the values, their sources and the shear summary."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Direct shear tests in DEM on a bed's soil -> a soil file (c, phi, c_a, delta, bulk density)."""
+    use_threads(threads)
     from discforce.calibrate.soil_bridge import soil_from_dem
 
     folder = run_dir if run_dir is not None else Path("dem-runs") / f"{out.stem}-shear"

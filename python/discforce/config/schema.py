@@ -75,14 +75,22 @@ def Density(lo=0.0, hi=None):
     return Annotated[float, _bounded("density", lo, hi, True, True, "kg/m^3", 1.0)]
 
 
-def Number(lo=None, hi=None, lo_open=False, hi_open=False, dimension="dimensionless"):
+def Number(lo=None, hi=None, lo_open=False, hi_open=False, dimension="dimensionless", unit: str | None = None):
+    """A number in the field's own unit ``unit`` (e.g. rpm, N m): a bare number, or, for a
+    ``dimension`` other than dimensionless, a "value unit" string converted to ``unit``."""
+    from discforce.config.units import unit_scale
+
+    scale = unit_scale(unit) if unit else 1.0
+
     def check(value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
             raise ValueError("expected a number")
         try:
             x = float(value)
         except ValueError as exc:
-            raise ValueError(f"cannot read {value!r} as a number") from exc
+            if dimension == "dimensionless":
+                raise ValueError(f"cannot read {value!r} as a number") from exc
+            x = parse_quantity(value, dimension) / scale
         if not math.isfinite(x):
             raise ValueError("must be a finite number")
         ok = True
@@ -136,6 +144,21 @@ class Model(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
 
+    def __init__(self, **data: Any) -> None:
+        """``Operation(sweep=95)`` raises the same one-line ConfigError as a config file would (the Python
+        API and the files share one error contract), not pydantic's ValidationError."""
+        try:
+            super().__init__(**data)
+        except ValidationError as exc:
+            raise _first_error(exc, "") from None
+
+    @classmethod
+    def model_validate(cls, obj: Any, *args: Any, **kwargs: Any):
+        try:
+            return super().model_validate(obj, *args, **kwargs)
+        except ValidationError as exc:
+            raise _first_error(exc, "") from None
+
     def replace(self, **changes: Any):
         """A copy with some fields changed, validated like the original."""
         return validate(type(self), {**_as_stored(self.model_dump()), **changes})
@@ -147,13 +170,18 @@ M = TypeVar("M", bound=BaseModel)
 def validate(model: type[M], data: dict[str, Any], where: str = "") -> M:
     """Build ``model`` from ``data``; turn the first pydantic error into a one-line ConfigError."""
     try:
-        return model.model_validate(data)
+        return BaseModel.model_validate.__func__(model, data)
     except ValidationError as exc:
         raise _first_error(exc, where) from None
 
 
 def _first_error(exc: ValidationError, where: str) -> ConfigError:
     err = exc.errors()[0]
+    inner = err.get("ctx", {}).get("error")
+    if isinstance(inner, ConfigError):  # raised by a nested model's own validation: already one line
+        path = [where] if where else []
+        path += [str(p) for p in err["loc"] if p != "__root__"] + [inner.field]
+        return ConfigError(".".join(p for p in path if p and p != "(root)"), inner.value, inner.allowed)
     field = ".".join(str(p) for p in err["loc"]) or "(root)"
     if where:
         field = f"{where}.{field}"

@@ -159,7 +159,10 @@ def start_compress(config_file: str | Path, out: str | Path, *, overwrite: bool 
     """``discforce dem lab compress``: the test of a ``kind = "lab-compress"`` config in the run folder ``out``."""
     folder, cfg = start_lab("lab-compress", config_file, out, overwrite)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    return compress(cfg, folder, show=show, every=every)
+    try:
+        return compress(cfg, folder, show=show, every=every)
+    finally:
+        folder.release()  # start_lab's folder.create took the folder's lock
 
 
 def resume_compress(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
@@ -172,4 +175,5 @@ def run_compression(cfg, path: str | Path, *, show: bool = False) -> dict[str, A
     checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
     folder = RunFolder(path)
     folder.path.mkdir(parents=True, exist_ok=True)
-    return compress(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+    with folder.lock():
+        return compress(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))

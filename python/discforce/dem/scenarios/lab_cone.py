@@ -166,7 +166,10 @@ def start_cone(config_file: str | Path, out: str | Path, *, overwrite: bool = Fa
     """``discforce dem lab cone``: the test of a ``kind = "lab-cone"`` config in the run folder ``out``."""
     folder, cfg = start_lab("lab-cone", config_file, out, overwrite)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    return cone_test(cfg, folder, show=show, every=every)
+    try:
+        return cone_test(cfg, folder, show=show, every=every)
+    finally:
+        folder.release()  # start_lab's folder.create took the folder's lock
 
 
 def resume_cone(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
@@ -179,4 +182,5 @@ def run_cone(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
     checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
     folder = RunFolder(path)
     folder.path.mkdir(parents=True, exist_ok=True)
-    return cone_test(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+    with folder.lock():
+        return cone_test(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))

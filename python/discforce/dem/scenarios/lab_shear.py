@@ -261,7 +261,10 @@ def start_shear(config_file: str | Path, out: str | Path, *, overwrite: bool = F
     """``discforce dem lab shear``: the samples of a ``kind = "lab-shear"`` config in the run folder ``out``."""
     folder, cfg = start_lab("lab-shear", config_file, out, overwrite)
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    return shear(cfg, folder, show=show, every=every)
+    try:
+        return shear(cfg, folder, show=show, every=every)
+    finally:
+        folder.release()  # start_lab's folder.create took the folder's lock
 
 
 def resume_shear(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
@@ -274,4 +277,5 @@ def run_shear(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
     checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
     folder = RunFolder(path)
     folder.path.mkdir(parents=True, exist_ok=True)
-    return shear(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+    with folder.lock():
+        return shear(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
