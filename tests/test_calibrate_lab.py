@@ -98,3 +98,18 @@ def test_the_paper_targets_file_states_the_roller_pressure_and_its_source():
     assert t.value == 1860.0 and m["pressure_Pa"] == 80e3 and "2 t roller" in m["pressure_source"]
     assert meta["angle_of_repose"][0].value == pytest.approx(29.0) and meta["angle_of_repose"][0].uncertainty == 1.0
     assert (tf.soil["sand_pct"], tf.soil["silt_pct"], tf.soil["clay_pct"], tf.soil["moisture_pct"]) == (85, 3, 12, 7)
+
+
+def test_a_trial_that_measures_nothing_is_kept_and_skipped(tmp_path):
+    def flaky(index, values):
+        if values["mu_r"] < 0.15:
+            raise ValueError("no sector has 4 profile points")  # as a heap too flat to fit
+        return response(values)
+
+    res = _search(tmp_path / "t.csv", flaky)
+    failed = [t for t in res.trials if t.phase.startswith("failed")]
+    assert failed and all(math.isinf(t.chi2) for t in failed)
+    assert math.isfinite(res.best.chi2) and abs(res.best.values["mu_r"] - TRUE["mu_r"]) < 1.0 / 32.0
+    again = Counting()
+    _search(tmp_path / "t.csv", again)
+    assert again.calls == []  # failed trials are rows of the table too: not run again

@@ -22,7 +22,9 @@ the search is built from SciPy's parts, none written by hand:
    points). A step that lands within :data:`MIN_DISTANCE` of a trial is replaced by the next point of
    the Sobol sequence (exploration).
 4. **Result**: the trial with the smallest measured chi^2 (the surfaces only propose; values come from
-   runs), each target's residual in units of its uncertainty, and identifiability (below).
+   runs), each target's residual in units of its uncertainty, and identifiability (below). A trial whose
+   test measures nothing (a ValueError, e.g. a heap too flat to fit) is kept in the table with no values
+   and an infinite chi^2, and left out of the surfaces.
 
 **Identifiability.** The surfaces' Jacobian at the result, J_kj = (d y_k / d u_j) / s_k (targets in
 units of their uncertainty per unit of a parameter's range), gives the linearised posterior
@@ -238,7 +240,10 @@ def search(params: Sequence[Parameter], targets: Sequence[Target],
         trial = table.find(index, values)
         if trial is None:
             t0 = time.perf_counter()
-            sim, se = evaluate(index, values)
+            try:
+                sim, se = evaluate(index, values)
+            except ValueError as exc:  # a test that measures nothing here (a heap too flat to fit): no value
+                sim, se, phase = {}, {}, f"failed: {' '.join(str(exc).split())[:120]}"
             sim = {t.name: float(sim.get(t.name, float("nan"))) for t in targets}
             se = {t.name: float(se.get(t.name, 0.0)) for t in targets}
             trial = Trial(index, phase, values, sim, se, chi2(targets, sim, se), time.perf_counter() - t0)
@@ -273,6 +278,9 @@ def search(params: Sequence[Parameter], targets: Sequence[Target],
             phase = "surface"
         run(k, np.array([round(float(x), 12) for x in best_u]), phase)
 
+    if not any(math.isfinite(t.chi2) for t in done):
+        raise ConfigError("targets", "(all trials)", "no trial measured every target: widen or move the "
+                          "parameters' ranges (see the table's phase column)")
     best = min(done, key=lambda t: t.chi2)
     resid = {}
     for t in targets:
