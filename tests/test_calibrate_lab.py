@@ -94,8 +94,8 @@ def test_the_paper_targets_file_states_the_roller_pressure_and_its_source():
 
     tf = load_targets(Path(__file__).resolve().parents[1] / "examples" / "calibration" / "paper.toml")
     meta = {m["quantity"]: (t, m) for t, m in tf.targets}
-    t, m = meta["bulk_density_at_pressure"]
-    assert t.value == 1860.0 and m["pressure_Pa"] == 80e3 and "2 t roller" in m["pressure_source"]
+    t, m = meta["stress_at_density"]
+    assert t.value == 80e3 and m["density_kg_m3"] == 1860.0 and "2 t roller" in m["pressure_source"]
     assert meta["angle_of_repose"][0].value == pytest.approx(29.0) and meta["angle_of_repose"][0].uncertainty == 1.0
     assert (tf.soil["sand_pct"], tf.soil["silt_pct"], tf.soil["clay_pct"], tf.soil["moisture_pct"]) == (85, 3, 12, 7)
 

@@ -45,8 +45,10 @@ def test_unloading_branch_lies_below_loading(soft):
     assert inside.shape[0] >= 5
     on_loading = np.interp(inside[:, 0], load[:, 0], load[:, 1])
     assert np.all(inside[:, 1] < on_loading)
-    # the plate loses the soil at a density above the target's: the unloading keeps the plastic overlap
-    assert soft["rebound_density_kg_m3"] > 0.99 * 1860.0
+    # the unloading keeps most of the compaction (K2 = K1 / e^2 = 100 K1: the overlaps are plastic); the
+    # sample springs back by rearranging a little (about a tenth of the compaction in trials): 80 % kept
+    settled, top = soft["settled_density_kg_m3"], soft["max_density_kg_m3"]
+    assert soft["rebound_density_kg_m3"] > settled + 0.8 * (top - settled)
 
 
 @pytest.mark.slow

@@ -27,7 +27,8 @@ A targets file (TOML; ``examples/calibration/paper.toml``)::
 
 Quantities (unit): ``angle_of_repose`` (deg; the repose test's mean over its fills, with its standard
 error), ``bulk_density_at_pressure`` (kg/m^3; the confined compression's loading branch at
-``pressure``), ``cohesion`` and ``adhesion`` (Pa), ``friction_angle`` and ``interface_friction_angle``
+``pressure``; nan where the branch never reaches it: the hysteretic spring's stress levels off at large
+overlaps when Y is small), ``stress_at_density`` (Pa; the loading branch at ``density``), ``cohesion`` and ``adhesion`` (Pa), ``friction_angle`` and ``interface_friction_angle``
 (deg; the direct shear's peak lines, with their standard errors), ``cone_index`` (Pa, the mean below
 one cone height). A parameter is set in every test's config (each test has the same ``contact``
 section), so the tests always share one soil.
@@ -48,7 +49,8 @@ from discforce.errors import ConfigError
 
 __all__ = ["QUANTITIES", "TargetsFile", "load_targets", "make_evaluator"]
 
-QUANTITIES = {"angle_of_repose": "repose", "bulk_density_at_pressure": "compress", "cohesion": "shear",
+QUANTITIES = {"angle_of_repose": "repose", "bulk_density_at_pressure": "compress",
+              "stress_at_density": "compress", "cohesion": "shear",
               "friction_angle": "shear", "adhesion": "shear", "interface_friction_angle": "shear",
               "cone_index": "cone"}
 
@@ -60,6 +62,7 @@ class _Target(Model):
     source: str = ""
     pressure: Pressure(0.0, 1e10, lo_open=True) | None = None
     pressure_source: str = ""
+    density: Density(0.0, 3e4) | None = None
 
 
 class _Param(Model):
@@ -99,7 +102,8 @@ class TargetsFile:
 
 def _unit_value(quantity: str, value: Any, field: str) -> float:
     kind = {"angle_of_repose": Angle(), "friction_angle": Angle(), "interface_friction_angle": Angle(),
-            "bulk_density_at_pressure": Density(0.0, 3e4), "cohesion": Pressure(), "adhesion": Pressure(),
+            "bulk_density_at_pressure": Density(0.0, 3e4), "stress_at_density": Pressure(),
+            "cohesion": Pressure(), "adhesion": Pressure(),
             "cone_index": Pressure()}[quantity]
 
     class _V(Model):
@@ -139,10 +143,14 @@ def load_targets(path: str | Path) -> TargetsFile:
         extra = validate(_Target, {**raw, "value": value, "uncertainty": unc}, where)
         if q == "bulk_density_at_pressure" and extra.pressure is None:
             raise ConfigError(f"{where}.pressure", None, "required for bulk_density_at_pressure")
-        name = q if extra.pressure is None else f"{q}@{extra.pressure:.6g}Pa"
+        if q == "stress_at_density" and extra.density is None:
+            raise ConfigError(f"{where}.density", None, "required for stress_at_density")
+        name = (f"{q}@{extra.pressure:.6g}Pa" if extra.pressure is not None else
+                f"{q}@{extra.density:.6g}kg/m3" if extra.density is not None else q)
         targets.append((Target(name, value, unc), {"quantity": q, "source": extra.source,
                                                     "pressure_Pa": extra.pressure,
-                                                    "pressure_source": extra.pressure_source}))
+                                                    "pressure_source": extra.pressure_source,
+                                                    "density_kg_m3": extra.density}))
     if not targets:
         raise ConfigError("targets", None, "give at least one [[targets]] entry")
     params = []
@@ -170,6 +178,7 @@ def make_evaluator(tf: TargetsFile, workdir: str | Path, show: bool = False
             set_params(cfg, {prm.name: prm.value(0.5)})  # a bad name fails before any run
     needed = {QUANTITIES[meta["quantity"]] for _, meta in tf.targets}
     pressures = [meta["pressure_Pa"] for _, meta in tf.targets if meta["pressure_Pa"] is not None]
+    densities = [meta["density_kg_m3"] for _, meta in tf.targets if meta.get("density_kg_m3") is not None]
 
     def evaluate(index: int, values: dict[str, float]) -> tuple[dict[str, float], dict[str, float]]:
         folder = Path(workdir) / f"trial-{index:03d}"
@@ -184,10 +193,15 @@ def make_evaluator(tf: TargetsFile, workdir: str | Path, show: bool = False
             if pressures:
                 c = set_params(c, {"max_stress": 1.25 * max(pressures)})
                 c = set_params(c, {"max_density": 0.9 * c.contact.soil.density})
+            if densities:
+                c = set_params(c, {"max_density": min(1.03 * max(densities), 0.95 * c.contact.soil.density)})
             s = dem.run_compression(c, folder / "compress", show=show)
             for t, meta in tf.targets:
                 if meta["quantity"] == "bulk_density_at_pressure":
                     sim[t.name] = density_at_stress(s["curve"], meta["pressure_Pa"])
+                    se[t.name] = 0.0
+                elif meta["quantity"] == "stress_at_density":
+                    sim[t.name] = stress_at_density(s["curve"], meta["density_kg_m3"])
                     se[t.name] = 0.0
         if "shear" in cfgs:
             s = dem.run_shear(cfgs["shear"], folder / "shear", show=show)
@@ -213,3 +227,12 @@ def density_at_stress(curve: list[dict[str, Any]], stress: float) -> float:
             return float(d0 + (d1 - d0) * (stress - s0) / (s1 - s0))
     return float("nan")
 
+
+def stress_at_density(curve: list[dict[str, Any]], density: float) -> float:
+    """The loading branch's stress where its bulk density first reaches ``density`` (linear between
+    records); nan when it never does."""
+    rows = [(r["density_kg_m3"], r["stress_Pa"]) for r in curve if r["branch"] == "loading"]
+    for (d0, s0), (d1, s1) in zip(rows, rows[1:]):
+        if d0 < density <= d1:
+            return float(s0 + (s1 - s0) * (density - d0) / (d1 - d0))
+    return float("nan")
