@@ -120,7 +120,7 @@ def cone_cmd(
              f"{1e3 * s['particle_diameter_m']:g} mm: size ratio {s['size_ratio']:.2f}; {time.perf_counter() - t0:.0f} s"]
     if s["size_ratio_note"]:
         lines.append(f"  note: {s['size_ratio_note']}")
-    lines.append("  mean cone index below one cone height: " + (f"{mean / 1e3:.1f} kPa" if mean is not None else "-"))
+    lines.append("  mean cone index with the cone wholly in the soil: " + (f"{mean / 1e3:.1f} kPa" if mean is not None else "-"))
     lines += [f"    depth {1e3 * p['depth_m']:6.1f} mm: {p['cone_index_Pa'] / 1e3:9.1f} kPa (sd {p['cone_index_sd_Pa'] / 1e3:.1f})"
               for p in s["profile"]]
     _emit(s, json_out, lines)

@@ -14,7 +14,8 @@ its shaft (the shaft is narrower than the base, so it carries little, as in the 
 Result (``summary.json``): ``profile`` (mean CI in bins of ``depth_step`` of the base's depth), the
 records, the cone-to-particle diameter ratio ``size_ratio`` (a cone a few particles wide meets single
 particles, not a continuum: the profile is then a measure of the packing at that scale, and a ratio
-below about 5 says so in ``size_ratio_note``).
+below about 5 says so in ``size_ratio_note``), and ``mean_cone_index_Pa``, the mean CI over the records
+with the whole cone in the soil (its base below the surface).
 """
 
 from __future__ import annotations
@@ -136,7 +137,7 @@ def _summary(cfg: ConeConfig, data, n: int) -> dict[str, Any]:
             profile.append({"depth_m": float(0.5 * (lo + hi)), "cone_index_Pa": float(rows[sel, 1].mean()),
                             "cone_index_sd_Pa": float(rows[sel, 1].std()), "records": int(sel.sum())})
     ratio = cfg.size_ratio
-    deep = rows[rows[:, 0] >= cfg.cone_height, 1] if rows.size else np.zeros(0)
+    deep = rows[rows[:, 0] >= 0.0, 1] if rows.size else np.zeros(0)  # the cone wholly in the soil
     return {"kind": "lab-cone", "bulk_density_kg_m3": cfg.bulk_density, "cone_diameter_m": cfg.cone_diameter,
             "particle_diameter_m": 2.0 * cfg.r_max, "size_ratio": ratio,
             "size_ratio_note": (f"the cone is {ratio:.2g} particle diameters wide (below {SMALL_RATIO:g}): the index "
