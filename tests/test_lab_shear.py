@@ -51,7 +51,7 @@ def test_sample_names_cover_every_test_stress_and_replicate():
 @pytest.mark.slow
 def test_the_plane_stresses_follow_the_servo(runs):
     for s in runs.values():
-        for sig, _, sig_r, _ in s["points"]:
+        for (sig, _, _), sig_r in zip(s["points"], s["points_residual_normal_stress_Pa"]):
             # the servo holds sigma_n on the shrinking plane; sigma across it scatters with the contacts
             # of about 240 particles and lags the sample's contraction: within 25 %
             assert min(abs(sig / t - 1.0) for t in (4e3, 8e3, 12e3)) < 0.25

@@ -46,12 +46,12 @@ def shear_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
         r = s["residual"]
         lines.append(f"  soil-soil (residual): c   = {r['cohesion_Pa']:8.0f} Pa {_interval(*r['cohesion_ci_Pa'], '.0f')}, "
                      f"phi   = {r['phi_deg']:5.1f} deg {_interval(*r['phi_ci_deg'], '.1f')}")
-        for sig, peak, sig_r, res in s["points"]:
+        for (sig, peak, res), sig_r in zip(s["points"], s["points_residual_normal_stress_Pa"]):
             lines.append(f"    sigma_n {sig:9.0f} Pa: peak {peak:9.0f} Pa; residual {res:9.0f} Pa at {sig_r:9.0f} Pa")
     if "adhesion_Pa" in s:
         lines.append(f"  soil-steel (peak):    c_a = {s['adhesion_Pa']:8.0f} Pa {_interval(*s['adhesion_ci_Pa'], '.0f')}, "
                      f"delta = {s['delta_deg']:5.1f} deg {_interval(*s['delta_ci_deg'], '.1f')} ({conf})")
-        for sig, peak, sig_r, res in s["interface_points"]:
+        for (sig, peak, res), sig_r in zip(s["interface_points"], s["interface_points_residual_normal_stress_Pa"]):
             lines.append(f"    sigma_n {sig:9.0f} Pa: peak {peak:9.0f} Pa; residual {res:9.0f} Pa at {sig_r:9.0f} Pa")
     return lines
 

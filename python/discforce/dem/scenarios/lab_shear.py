@@ -46,7 +46,8 @@ Result
 Per sample: the peak and residual shear stress (:func:`~discforce.dem.post.mohr_coulomb.peak_and_residual`)
 and the mean normal stress on the plane over the record. Per test: the Mohr-Coulomb line through the
 peaks (``cohesion_Pa``, ``phi_deg`` and their intervals; ``adhesion_Pa``, ``delta_deg`` for the
-interface) and through the residuals (``residual``), and the ``points`` (sigma_n, peak, residual).
+interface) and through the residuals (``residual``), and the ``points`` (sigma_n at the peak, peak
+tau, residual tau; the residual's own sigma_n in ``points_residual_normal_stress_Pa``).
 The cohesion energy density xi (F_c = xi pi a^2 per contact, eq. 35) is an input; c is what comes out.
 """
 
@@ -235,7 +236,8 @@ def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dic
         out.update(fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name))
         res_fit = fit_mohr_coulomb(sig_r, resid, cfg.confidence).to_dict(c_name, phi_name)
         out["residual" if test == "soil" else "interface_residual"] = res_fit
-        out[key] = [[float(a), float(b), float(c), float(d)] for a, b, c, d in zip(sig, peak, sig_r, resid)]
+        out[key] = [[float(a), float(b), float(c)] for a, b, c in zip(sig, peak, resid)]
+        out[f"{key}_residual_normal_stress_Pa"] = [float(x) for x in sig_r]
     return out
 
 
