@@ -23,7 +23,6 @@ plate lost the soil (``rebound_density_kg_m3``), the settled density and the sam
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
