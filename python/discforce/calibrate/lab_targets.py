@@ -93,8 +93,12 @@ class TargetsFile:
 
     @property
     def fingerprint(self) -> str:
-        """A hash of the targets, the parameters' ranges and the test configs' contents."""
+        """A hash of the targets, the parameters' ranges, the test configs' contents and the engine's
+        version: a table's rows are reused only for the same tests on the same engine."""
+        from discforce import dem
+
         h = hashlib.sha256(self.path.read_bytes())
+        h.update(dem.engine_version().encode())
         for name in sorted(self.tests):
             h.update(self.tests[name].read_bytes())
         return h.hexdigest()[:12]
