@@ -152,6 +152,11 @@ def resume_cmd(
     res = _guard(lambda: resume(folder, show=True), folder)
     if json_out:
         typer.echo(json.dumps(res if isinstance(res, dict) else res.report, indent=2))
+    elif isinstance(res, dict) and str(res.get("kind", "")).startswith("lab-"):
+        from discforce.cli.lab import summary_lines
+
+        for line in summary_lines(res, folder, time.perf_counter() - t0):
+            typer.echo(line)
     elif isinstance(res, dict):
         _print_summary(res, folder, time.perf_counter() - t0)
     else:

@@ -56,6 +56,35 @@ def shear_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
     return lines
 
 
+def compress_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
+    st = s["stress_at_density_Pa"]
+    return [f"confined compression in {folder}: {s['particles']} particles of radius "
+            f"{1e3 * s['particle_radius_m']:g} mm, Y {s['yield_strength_Pa']:.3g} Pa; {wall:.0f} s",
+            f"  stress at {s['bulk_density_kg_m3']:.0f} kg/m^3 (loading): "
+            + (f"{st:.4g} Pa ({st / s['yield_strength_Pa']:.3g} Y)" if st is not None else "not reached"),
+            f"  settled {s['settled_density_kg_m3']:.0f} kg/m^3, loaded to {s['max_density_kg_m3']:.0f} kg/m^3 at "
+            f"{s['max_stress_Pa']:.4g} Pa, plate lost the soil at "
+            + (f"{s['rebound_density_kg_m3']:.0f} kg/m^3" if s["rebound_density_kg_m3"] else "-")]
+
+
+def cone_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
+    mean = s["mean_cone_index_Pa"]
+    lines = [f"cone penetrometer in {folder}: cone {1e3 * s['cone_diameter_m']:.2f} mm, particles "
+             f"{1e3 * s['particle_diameter_m']:g} mm: size ratio {s['size_ratio']:.2f}; {wall:.0f} s"]
+    if s["size_ratio_note"]:
+        lines.append(f"  note: {s['size_ratio_note']}")
+    lines.append("  mean cone index with the cone wholly in the soil: "
+                 + (f"{mean / 1e3:.1f} kPa" if mean is not None else "-"))
+    lines += [f"    depth {1e3 * p['depth_m']:6.1f} mm: {p['cone_index_Pa'] / 1e3:9.1f} kPa (sd "
+              f"{p['cone_index_sd_Pa'] / 1e3:.1f})" for p in s["profile"]]
+    return lines
+
+
+def summary_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
+    """The lines of a laboratory test's summary (``discforce dem resume`` prints them too)."""
+    return {"lab-shear": shear_lines, "lab-compress": compress_lines, "lab-cone": cone_lines}[s["kind"]](s, folder, wall)
+
+
 @commands("shear")
 def shear_cmd(
     config: Path = typer.Argument(..., help="A direct shear config (kind = \"lab-shear\")."),
@@ -89,14 +118,7 @@ def compress_cmd(
     folder = out if out is not None else default_out(config)
     t0 = time.perf_counter()
     s = _guard(lambda: start_compress(config, folder, overwrite=overwrite, show=True), folder)
-    st = s["stress_at_density_Pa"]
-    lines = [f"confined compression in {folder}: {s['particles']} particles of radius "
-             f"{1e3 * s['particle_radius_m']:g} mm, Y {s['yield_strength_Pa']:.3g} Pa; {time.perf_counter() - t0:.0f} s",
-             f"  stress at {s['bulk_density_kg_m3']:.0f} kg/m^3 (loading): "
-             + (f"{st:.4g} Pa ({st / s['yield_strength_Pa']:.3g} Y)" if st is not None else "not reached"),
-             f"  settled {s['settled_density_kg_m3']:.0f} kg/m^3, loaded to {s['max_density_kg_m3']:.0f} kg/m^3 at "
-             f"{s['max_stress_Pa']:.4g} Pa, plate lost the soil at "
-             + (f"{s['rebound_density_kg_m3']:.0f} kg/m^3" if s["rebound_density_kg_m3"] else "-")]
+    lines = compress_lines(s, folder, time.perf_counter() - t0)
     _emit(s, json_out, lines)
 
 
@@ -115,13 +137,6 @@ def cone_cmd(
     folder = out if out is not None else default_out(config)
     t0 = time.perf_counter()
     s = _guard(lambda: start_cone(config, folder, overwrite=overwrite, show=True), folder)
-    mean = s["mean_cone_index_Pa"]
-    lines = [f"cone penetrometer in {folder}: cone {1e3 * s['cone_diameter_m']:.2f} mm, particles "
-             f"{1e3 * s['particle_diameter_m']:g} mm: size ratio {s['size_ratio']:.2f}; {time.perf_counter() - t0:.0f} s"]
-    if s["size_ratio_note"]:
-        lines.append(f"  note: {s['size_ratio_note']}")
-    lines.append("  mean cone index with the cone wholly in the soil: " + (f"{mean / 1e3:.1f} kPa" if mean is not None else "-"))
-    lines += [f"    depth {1e3 * p['depth_m']:6.1f} mm: {p['cone_index_Pa'] / 1e3:9.1f} kPa (sd {p['cone_index_sd_Pa'] / 1e3:.1f})"
-              for p in s["profile"]]
+    lines = cone_lines(s, folder, time.perf_counter() - t0)
     _emit(s, json_out, lines)
 
