@@ -17,6 +17,10 @@ the search is built from SciPy's parts, none written by hand:
 2. **Response surfaces**: for each target, a quadratic in the scaled parameters (u in [0, 1]) fitted to
    all trials by weighted least squares (:func:`numpy.linalg.lstsq`, weights 1 / (u_meas^2 + se^2));
    with fewer trials than a full quadratic has terms, the cross terms are left out, then the squares.
+   A positive quantity (every trial's value and the target above zero) is fitted as its logarithm
+   (weights y / sqrt(u_meas^2 + se^2)): a stress that grows in proportion to Y is then linear in
+   log Y, where a quadratic in the stress itself would bend the wrong way between trials an order of
+   magnitude apart.
 3. **Step**: the next trial minimises the surfaces' chi^2 = sum ((y_k(u) - m_k) / s_k)^2 over the box
    (:func:`scipy.optimize.minimize`, L-BFGS-B, started from the best trial and from the design's
    points). A step that lands within :data:`MIN_DISTANCE` of a trial is replaced by the next point of
@@ -193,18 +197,23 @@ def fit_surfaces(u: np.ndarray, trials: Sequence[Trial], targets: Sequence[Targe
     """y(u) for every target (rows of u -> (n, n_targets)), weighted least squares (module notes)."""
     kind = _surface_kind(len(u), u.shape[1])
     X = _features(u, kind)
-    coefs = []
+    coefs, logs = [], []
     for t in targets:
         y = np.array([tr.simulated[t.name] for tr in trials])
         s2 = np.array([t.uncertainty ** 2 + (tr.se[t.name] if math.isfinite(tr.se[t.name]) else 0.0) ** 2
                        for tr in trials])
         ok = np.isfinite(y)
-        w = 1.0 / np.sqrt(s2[ok])
-        coefs.append(np.linalg.lstsq(X[ok] * w[:, None], y[ok] * w, rcond=None)[0])
+        log = t.value > 0.0 and bool(np.all(y[ok] > 0.0))  # a positive quantity: its logarithm (notes)
+        w = (y[ok] if log else 1.0) / np.sqrt(s2[ok])
+        rhs = np.log(y[ok]) if log else y[ok]
+        coefs.append(np.linalg.lstsq(X[ok] * w[:, None], rhs * w, rcond=None)[0])
+        logs.append(log)
     C = np.array(coefs).T
+    logs = np.array(logs)
 
     def predict(v: np.ndarray) -> np.ndarray:
-        return _features(np.atleast_2d(v), kind) @ C
+        f = _features(np.atleast_2d(v), kind) @ C
+        return np.where(logs, np.exp(np.clip(f, -700.0, 700.0)), f)
 
     return predict
 
