@@ -39,6 +39,7 @@ def _search(path, evaluate, trials=12):
 
 def test_search_reaches_the_known_parameters_and_flags_the_idle_one(tmp_path):
     res = _search(tmp_path / "t.csv", Counting())
+    assert res.converged and len(res.trials) < 12  # a smooth response: the surfaces point back at the best
     # the targets' uncertainties: 1 deg is 1/32 in mu_r, 20 kg/m^3 is a factor 10^(20/180) in Y; the
     # search must end within one of each
     assert abs(res.best.values["mu_r"] - TRUE["mu_r"]) < 1.0 / 32.0
@@ -51,19 +52,21 @@ def test_every_trial_is_a_row_of_the_table(tmp_path):
     path = tmp_path / "t.csv"
     res = _search(path, Counting(), trials=8)
     rows = path.read_text().strip().splitlines()
-    assert len(rows) == 1 + 8 and rows[0].startswith("trial,phase,fingerprint,mu_r,Y,xi,angle,density")
-    assert [t.index for t in res.trials] == list(range(8))
+    assert len(res.trials) >= 7  # six design points and at least one response-surface step
+    assert len(rows) == 1 + len(res.trials) and rows[0].startswith("trial,phase,fingerprint,mu_r,Y,xi,angle,density")
+    assert [t.index for t in res.trials] == list(range(len(res.trials)))
 
 
 def test_a_killed_calibration_resumes_with_its_finished_trials(tmp_path):
     path = tmp_path / "t.csv"
+    straight = _search(tmp_path / "straight.csv", Counting())
+    n = len(straight.trials)
     with pytest.raises(KeyboardInterrupt):
-        _search(path, Counting(fail_at=8))
+        _search(path, Counting(fail_at=n - 1))  # killed in its last trial, a response-surface step
     first = Counting()
     resumed = _search(path, first)
-    assert first.calls == list(range(8, 12))  # trials 0..7 came from the table, not from new runs
-    assert [t.reused for t in resumed.trials] == [True] * 8 + [False] * 4
-    straight = _search(tmp_path / "straight.csv", Counting())
+    assert first.calls == [n - 1]  # trials 0..n-2 came from the table, not from new runs
+    assert [t.reused for t in resumed.trials] == [True] * (n - 1) + [False]
     assert [t.values for t in resumed.trials] == [t.values for t in straight.trials]  # same proposals, bitwise
     again = Counting()
     _search(path, again)

@@ -23,8 +23,9 @@ the search is built from SciPy's parts, none written by hand:
    magnitude apart.
 3. **Step**: the next trial minimises the surfaces' chi^2 = sum ((y_k(u) - m_k) / s_k)^2 over the box
    (:func:`scipy.optimize.minimize`, L-BFGS-B, started from the best trial and from the design's
-   points). A step that lands within :data:`MIN_DISTANCE` of a trial is replaced by the next point of
-   the Sobol sequence (exploration).
+   points). A step that lands within :data:`MIN_DISTANCE` of the best trial ends the search (converged:
+   the surfaces have nothing new to try); one that lands on another trial is replaced by the next point
+   of the Sobol sequence (exploration).
 4. **Result**: the trial with the smallest measured chi^2 (the surfaces only propose; values come from
    runs), each target's residual in units of its uncertainty, and identifiability (below). A trial whose
    test measures nothing (a ValueError, e.g. a heap too flat to fit) is kept in the table with no values
@@ -110,6 +111,7 @@ class CalibrationResult:
     posterior_sd: dict[str, float]  # fraction of the range
     unidentified: list[str]
     table: str = ""
+    converged: bool = False  # the search stopped before its budget (module notes, step 3)
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -117,6 +119,7 @@ class CalibrationResult:
                 "simulated": dict(self.best.simulated), "simulated_se": dict(self.best.se),
                 "residuals_sigma": dict(self.residuals), "posterior_sd_of_range": dict(self.posterior_sd),
                 "unidentified": list(self.unidentified), "table": self.table, "n_trials": len(self.trials),
+                "converged": self.converged,
                 **self.extra,
                 "trials": [{"trial": t.index, "phase": t.phase, **t.values, **{f"{k}": v for k, v in t.simulated.items()},
                             "chi2": t.chi2, "wall_s": t.wall_s, "reused": t.reused} for t in self.trials]}
@@ -264,6 +267,7 @@ def search(params: Sequence[Parameter], targets: Sequence[Target],
 
     for k, u in enumerate(design):
         run(k, u, "design")
+    converged = False
     for k in range(initial, trials):
         U = np.array(us)
         ok = [i for i, t in enumerate(done) if math.isfinite(t.chi2)]
@@ -280,7 +284,12 @@ def search(params: Sequence[Parameter], targets: Sequence[Target],
             res = optimize.minimize(objective, x0, method="L-BFGS-B", bounds=[(0.0, 1.0)] * d)
             if res.fun < best_f - 1e-12:
                 best_u, best_f = np.clip(res.x, 0.0, 1.0), float(res.fun)
-        if best_u is None or np.min(np.linalg.norm(U - best_u, axis=1)) < MIN_DISTANCE:
+        dist = np.linalg.norm(U - best_u, axis=1) if best_u is not None else None
+        if dist is not None and dist.min() < MIN_DISTANCE and int(np.argmin(dist)) == int(np.argmin(
+                [t.chi2 for t in done])):
+            converged = True  # the surfaces point back at the best trial: nothing new to learn there
+            break
+        if dist is None or dist.min() < MIN_DISTANCE:
             best_u = spare.pop(0)
             phase = "explore"
         else:
@@ -298,7 +307,7 @@ def search(params: Sequence[Parameter], targets: Sequence[Target],
     post = _posterior_sd(np.array(us), done, params, targets, best)
     unidentified = [p for p, v in post.items() if not v <= UNIDENTIFIED_SD]
     return CalibrationResult(trials=done, best=best, residuals=resid, posterior_sd=post, unidentified=unidentified,
-                             table=str(table.path))
+                             table=str(table.path), converged=converged)
 
 
 def _posterior_sd(U: np.ndarray, done: Sequence[Trial], params: Sequence[Parameter], targets: Sequence[Target],

@@ -54,7 +54,9 @@ def calibrate_cmd(
     if json_out:
         typer.echo(json.dumps(res.to_dict(), indent=2, default=float))
         return
-    typer.echo(f"best of {len(res.trials)} trials: trial {res.best.index}, chi2 {res.best.chi2:.3g} (table {res.table})")
+    stop = "converged" if res.converged else "budget spent"
+    typer.echo(f"best of {len(res.trials)} trials ({stop}): trial {res.best.index}, chi2 {res.best.chi2:.3g} "
+               f"(table {res.table})")
     for n in names:
         sd = res.posterior_sd[n]
         flag = "  UNIDENTIFIED by these targets" if n in res.unidentified else ""
