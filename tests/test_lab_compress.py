@@ -65,3 +65,15 @@ def test_a_max_density_below_the_target_is_refused():
 
     with pytest.raises(ConfigError, match="max_density"):
         validate(dem.CompressionConfig, {**SMALL, "max_density": "1800 kg/m^3"})
+
+
+def test_a_folder_of_another_config_is_refused(tmp_path):
+    from discforce.dem.runner import RunFolder
+    from discforce.dem.scenarios.lab_cell import claim_folder
+    from discforce.errors import ConfigError
+
+    folder = RunFolder(tmp_path)
+    claim_folder(folder, validate(dem.CompressionConfig, SMALL))
+    claim_folder(folder, validate(dem.CompressionConfig, SMALL))  # the same config: continues
+    with pytest.raises(ConfigError, match="another config"):
+        claim_folder(folder, validate(dem.CompressionConfig, {**SMALL, "contact": {"soil": {"yield_strength": 2e5}}}))

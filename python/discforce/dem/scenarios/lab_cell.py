@@ -53,7 +53,7 @@ from discforce.errors import ConfigError
 
 __all__ = [
     "DECISION_INTERVAL", "FILL_GAP", "WALL_MATERIAL", "random_positions_in_cylinder", "shape_from_spec", "cone_mesh", "Cell",
-    "lab_world", "prepare", "run_samples", "load_lab_config", "start_lab", "steps_for", "plate_bottom",
+    "lab_world", "prepare", "run_samples", "claim_folder", "load_lab_config", "start_lab", "steps_for", "plate_bottom",
     "sample_density",
 ]
 
@@ -373,3 +373,16 @@ def start_lab(kind: str, config_file: str | Path, out: str | Path, overwrite: bo
     folder.create(config_file, {"kind": kind, "base_dir": str(Path(config_file).resolve().parent)},
                   overwrite=overwrite)
     return folder, with_bed(cfg)
+
+
+def claim_folder(folder: RunFolder, cfg) -> None:
+    """Bind a laboratory folder of the path-based API to its config (``lab-config.json``): a folder that
+    holds another config's test is refused rather than its results returned."""
+    f = folder.path / "lab-config.json"
+    mine = json.loads(json.dumps(cfg.model_dump(mode="json")))
+    if f.is_file():
+        if json.loads(f.read_text()) != mine:
+            raise ConfigError("folder", str(folder.path), "holds a laboratory test of another config: give "
+                              "another folder, or delete it to start again")
+        return
+    f.write_text(json.dumps(mine, indent=2) + "\n")

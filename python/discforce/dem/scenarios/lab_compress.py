@@ -35,6 +35,7 @@ from discforce.dem.scenarios.lab_cell import (
     PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
+    claim_folder,
     load_lab_config,
     new_sample,
     plate_bottom,
@@ -171,8 +172,11 @@ def resume_compress(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
 
 def run_compression(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
     """The confined compression test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
+    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
+    ``bed_file`` in the config is applied."""
     folder = RunFolder(path)
     folder.path.mkdir(parents=True, exist_ok=True)
     with folder.lock():
-        return compress(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+        cfg = with_bed(cfg)
+        claim_folder(folder, cfg)
+        return compress(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))

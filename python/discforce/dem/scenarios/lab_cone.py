@@ -37,6 +37,7 @@ from discforce.dem.scenarios.lab_cell import (
     PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
+    claim_folder,
     load_lab_config,
     new_sample,
     plate_bottom,
@@ -180,8 +181,11 @@ def resume_cone(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
 
 def run_cone(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
     """The cone penetrometer test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
+    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
+    ``bed_file`` in the config is applied."""
     folder = RunFolder(path)
     folder.path.mkdir(parents=True, exist_ok=True)
     with folder.lock():
-        return cone_test(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+        cfg = with_bed(cfg)
+        claim_folder(folder, cfg)
+        return cone_test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))

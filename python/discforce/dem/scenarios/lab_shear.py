@@ -67,6 +67,7 @@ from discforce.dem.runner import RunFolder, checkpoint_interval
 from discforce.dem.scenarios.lab_cell import (
     WALL_MATERIAL,
     Cell,
+    claim_folder,
     load_lab_config,
     new_sample,
     plate_spec,
@@ -276,8 +277,11 @@ def resume_shear(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
 
 def run_shear(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
     """The direct shear test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json). A ``bed_file`` in the config is applied."""
+    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
+    ``bed_file`` in the config is applied."""
     folder = RunFolder(path)
     folder.path.mkdir(parents=True, exist_ok=True)
     with folder.lock():
-        return shear(with_bed(cfg), folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+        cfg = with_bed(cfg)
+        claim_folder(folder, cfg)
+        return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
