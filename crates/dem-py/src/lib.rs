@@ -324,6 +324,17 @@ impl World {
         self.inner.bodies().len()
     }
 
+    /// Periodic boundaries along x and/or y (the domain's length is the period; z never is):
+    /// particles leaving a periodic face re-enter at the opposite one and interact across the
+    /// seam by the minimum image; bodies are not imaged.
+    fn set_periodic(&mut self, x: bool, y: bool) {
+        self.inner.set_periodic(x, y)
+    }
+    /// (x, y): which axes are periodic.
+    #[getter]
+    fn periodic(&self) -> (bool, bool) {
+        self.inner.periodic()
+    }
     fn set_gravity(&mut self, g: [f64; 3]) -> PyResult<()> {
         self.inner.set_gravity(v3(g)).map_err(to_py)
     }

@@ -75,7 +75,7 @@ pub use error::{DemError, DemResult};
 pub use glam::{DQuat, DVec3};
 pub use state::body::{self, Body, BodyShape, Motion, SpinRate};
 pub use state::material::{self, Material, PairParams, PairTable};
-pub use state::State;
+pub use state::{Periodic, State};
 pub use world::{Config, ContactInfo, Domain, Partner, PhaseTimes, World};
 
 /// Engine version, recorded in checkpoints.

@@ -4,6 +4,7 @@
 //! included.
 use super::body_contacts::sphere_body;
 use super::pairs::pair_lane;
+use super::periodic::MinImage;
 use super::{BodyKin, Pipeline};
 use crate::contact::{evaluate, History, PairCoeffs};
 use crate::state::contacts::PAIR_INDEX;
@@ -23,6 +24,7 @@ impl Pipeline {
         let nm = s.materials.len();
         let p = &s.particles;
         let nl = &s.contacts.pairs;
+        let image = MinImage::new(s.periodic, &s.domain);
         if s.contacts.stale || nl.offsets.len() != p.len() + 1 {
             // list not built for the current particles: no contacts are known
             return;
@@ -32,7 +34,7 @@ impl Pipeline {
             for k in nl.offsets[i] as usize..nl.offsets[i + 1] as usize {
                 let j = (nl.j[k] & PAIR_INDEX) as usize;
                 let mj = s.mass(j);
-                let d = p.pos[i] - p.pos[j];
+                let d = image.image(p.pos[i] - p.pos[j]);
                 let rs = p.radius[i] + p.radius[j];
                 if d.length_squared() >= rs * rs {
                     continue;
@@ -129,7 +131,7 @@ impl Pipeline {
                 index_of[ia as usize] as usize,
                 index_of[ib as usize] as usize,
             );
-            let d = p.pos[i] - p.pos[j];
+            let d = image.image(p.pos[i] - p.pos[j]);
             let rs = p.radius[i] + p.radius[j];
             if d.length_squared() >= rs * rs {
                 continue;

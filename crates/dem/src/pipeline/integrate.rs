@@ -61,6 +61,9 @@ impl ChunkCtx<'_> {
             *w = w_new;
             let x = self.pos.at(i);
             *x += dt * *v;
+            if self.image.any() {
+                *x = self.image.wrap(*x);
+            }
             let v2 = v.length_squared();
             // one test for NaN or infinity anywhere (they propagate through the sum)
             if !(x.x + x.y + x.z + v2 + w_new.x + w_new.y + w_new.z).is_finite() {

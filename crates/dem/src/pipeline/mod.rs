@@ -17,6 +17,7 @@ pub(crate) mod integrate;
 pub(crate) mod neighbour_grid;
 pub(crate) mod pairs;
 pub(crate) mod particles;
+pub(crate) mod periodic;
 pub(crate) mod rebuild;
 
 use crate::contact::PairCoeffs;
@@ -28,6 +29,7 @@ use dem_geometry::SurfacePoint;
 use glam::{DQuat, DVec3};
 use pairs::{batch_kernel, Batch, PairCtx};
 use particles::ChunkCtx;
+use periodic::MinImage;
 use rayon::ThreadPool;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -315,13 +317,14 @@ impl Pipeline {
     pub fn step(&mut self, s: &mut State, dt: f64) -> DemResult<()> {
         let t0 = std::time::Instant::now();
         if Self::needs_rebuild(s) {
-            self.rebuild(s);
+            self.rebuild(s)?;
             self.times.rebuilds += 1;
         }
         let t1 = std::time::Instant::now();
         let n = s.particles.len();
         let step_no = s.step + 1;
         let nm = s.materials.len();
+        let image = MinImage::new(s.periodic, &s.domain);
         // 1. pair forces, coloured blocks
         if n > 0 {
             let nl = &mut s.contacts.pairs;
@@ -346,12 +349,17 @@ impl Pipeline {
                 n,
                 dt,
                 run: self.scratch.kernel,
+                image,
             };
             for colour in 0..2 {
                 let count = (nblocks + 1 - colour) / 2;
                 // SAFETY: all blocks of one call have the same parity (see PairCtx::block).
                 for_each(self.pool.as_ref(), count, |k| unsafe {
-                    ctx.block(2 * k + colour, colour == 0)
+                    if image.any() {
+                        ctx.block::<true>(2 * k + colour, colour == 0)
+                    } else {
+                        ctx.block::<false>(2 * k + colour, colour == 0)
+                    }
                 });
             }
         }
@@ -383,8 +391,18 @@ impl Pipeline {
                 coeffs: &self.coeffs,
                 nm,
                 gravity: s.gravity,
-                dmin: s.domain.min,
-                dmax: s.domain.max,
+                // a periodic axis has no faces to leave through: positions wrap instead
+                dmin: DVec3::select(
+                    glam::BVec3::from(image.axes()),
+                    DVec3::NEG_INFINITY,
+                    s.domain.min,
+                ),
+                dmax: DVec3::select(
+                    glam::BVec3::from(image.axes()),
+                    DVec3::INFINITY,
+                    s.domain.max,
+                ),
+                image,
                 vmax2: cfg.max_speed * cfg.max_speed,
                 dt,
                 n,

@@ -14,6 +14,7 @@
 //!   consecutive particles; the pairs of block b touch only particles of blocks b and b+1, so all
 //!   even blocks can scatter their forces at once, then all odd blocks. The block layout depends on
 //!   the state only, never on the number of threads.
+use super::periodic::MinImage;
 use crate::contact::History;
 use crate::par::{for_each, SyncPtr};
 use crate::state::contacts::{VerletList, PAIR_ACTIVE, PAIR_INDEX};
@@ -35,13 +36,30 @@ pub(crate) struct CellGrid {
     stride: [usize; 3],
     /// world axes in (slow, mid, fast) order
     order: [usize; 3],
+    /// periodic world axes (their cells wrap around)
+    periodic: [bool; 3],
     /// first particle (sorted order) of each cell, length cells + 1
     pub cell_start: Vec<u32>,
 }
 
 impl CellGrid {
-    /// A grid over the box [lo, hi] with cells at least `h` wide, at most about `max_cells` cells.
+    /// A grid over the box [lo, hi] with cells at least `h` wide, at most about `max_cells` cells,
+    /// not periodic.
+    #[cfg(test)]
     pub fn new(lo: DVec3, hi: DVec3, h: f64, max_cells: usize) -> Self {
+        Self::with_periodic(lo, hi, h, max_cells, [false; 3])
+    }
+
+    /// A grid whose cells wrap around along the `periodic` axes (there [lo, hi] must be the
+    /// period). The slowest axis is a non-periodic one, so that a pair across a seam is still
+    /// within two slabs of cells in the sorted order (the block colouring needs it).
+    pub fn with_periodic(
+        lo: DVec3,
+        hi: DVec3,
+        h: f64,
+        max_cells: usize,
+        periodic: [bool; 3],
+    ) -> Self {
         let ext = (hi - lo).max(DVec3::splat(0.0));
         let mut h = h;
         let mut n;
@@ -56,8 +74,13 @@ impl CellGrid {
             h *= 1.25;
         }
         let mut order = [0usize, 1, 2];
-        // slowest = most cells; ties broken by axis index, so the order is a function of the state
-        order.sort_by(|&a, &b| n[b].cmp(&n[a]).then(a.cmp(&b)));
+        // slowest = most cells among the non-periodic axes; ties broken by axis index, so the
+        // order is a function of the state
+        order.sort_by(|&a, &b| {
+            (periodic[a].cmp(&periodic[b]))
+                .then(n[b].cmp(&n[a]))
+                .then(a.cmp(&b))
+        });
         let mut stride = [0usize; 3];
         stride[order[2]] = 1;
         stride[order[1]] = n[order[2]];
@@ -77,7 +100,55 @@ impl CellGrid {
             n,
             stride,
             order,
+            periodic,
             cell_start: Vec::new(),
+        }
+    }
+
+    /// Cells along each world axis.
+    pub fn cells(&self) -> [usize; 3] {
+        self.n
+    }
+
+    /// Call `f(j)` for every particle j > i in the cells `cell_ok` accepts among the 27 cells
+    /// around particle i's cell, wrapping around the periodic axes (each at least 3 cells, so no
+    /// cell is visited twice). The j are not in increasing order.
+    #[inline]
+    pub fn for_around(
+        &self,
+        i: usize,
+        xi: DVec3,
+        cell_ok: impl Fn(usize) -> bool,
+        mut f: impl FnMut(usize),
+    ) {
+        let c = self.coord(xi);
+        for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                for dz in -1..=1i64 {
+                    let mut idx = 0usize;
+                    let mut inside = true;
+                    for (a, d) in [dx, dy, dz].into_iter().enumerate() {
+                        let n = self.n[a] as i64;
+                        let mut k = c[a] as i64 + d;
+                        if self.periodic[a] {
+                            k = k.rem_euclid(n);
+                        } else if k < 0 || k >= n {
+                            inside = false;
+                        }
+                        idx += k.max(0) as usize * self.stride[a];
+                    }
+                    if !inside || !cell_ok(idx) {
+                        continue;
+                    }
+                    let (a, b) = (
+                        self.cell_start[idx] as usize,
+                        self.cell_start[idx + 1] as usize,
+                    );
+                    for j in a.max(i + 1)..b {
+                        f(j);
+                    }
+                }
+            }
         }
     }
 
@@ -201,7 +272,9 @@ impl CellGrid {
 /// Build the candidate pairs of particles sorted by cell: rows in increasing i, partners in
 /// increasing j. With `frozen` flags, pairs of two frozen particles are not searched: a frozen
 /// particle's row visits only the cells that hold an active particle, and only those particles.
-/// Returns (offsets, j, block size).
+/// With periodic axes (`image`), separations are minimum images and a row visits the 27 cells
+/// around its own, wrapping around (each pair is found from both sides and kept in the row of the
+/// smaller index). Returns (offsets, j, block size).
 pub(crate) fn build_pairs(
     pool: Option<&ThreadPool>,
     grid: &CellGrid,
@@ -209,6 +282,7 @@ pub(crate) fn build_pairs(
     radius: &[f64],
     skin: f64,
     frozen: Option<&[bool]>,
+    image: &MinImage,
 ) -> (Vec<u32>, Vec<u32>, usize) {
     let n = pos.len();
     const CH: usize = 1024;
@@ -216,26 +290,41 @@ pub(crate) fn build_pairs(
     let mut counts = vec![0u32; n + 1];
     let cp = SyncPtr::new(&mut counts);
     let active_cell = frozen.map(|fr| grid.cells_with_active(fr));
+    let periodic = image.any();
     let visit = |i: usize, g: &mut dyn FnMut(usize)| {
         let (xi, ri) = (pos[i], radius[i]);
         let mut near = |j: usize| {
             let c = ri + radius[j] + skin;
-            if (xi - pos[j]).length_squared() < c * c {
+            let d = if periodic {
+                image.image(xi - pos[j])
+            } else {
+                xi - pos[j]
+            };
+            if d.length_squared() < c * c {
                 g(j);
             }
         };
-        match (frozen, &active_cell) {
-            (Some(fr), Some(cells)) if fr[i] => grid.for_forward(
-                i,
-                xi,
-                |c| cells[c],
-                |j| {
+        let cells_of_frozen = |c: usize| active_cell.as_ref().is_some_and(|a| a[c]);
+        match frozen {
+            Some(fr) if fr[i] => {
+                let mut only_active = |j: usize| {
                     if !fr[j] {
                         near(j)
                     }
-                },
-            ),
-            _ => grid.for_forward(i, xi, |_| true, near),
+                };
+                if periodic {
+                    grid.for_around(i, xi, cells_of_frozen, only_active)
+                } else {
+                    grid.for_forward(i, xi, cells_of_frozen, &mut only_active)
+                }
+            }
+            _ => {
+                if periodic {
+                    grid.for_around(i, xi, |_| true, near)
+                } else {
+                    grid.for_forward(i, xi, |_| true, near)
+                }
+            }
         }
     };
     for_each(pool, nch, |c| {
@@ -267,6 +356,19 @@ pub(crate) fn build_pairs(
                 k += 1;
                 band = band.max((j - i) as u32);
             });
+        }
+        if periodic {
+            // rows from the 27-cell search come unordered
+            for i in c * CH..((c + 1) * CH).min(n) {
+                // SAFETY: row i belongs to this task.
+                let row = unsafe {
+                    std::slice::from_raw_parts_mut(
+                        jp.0.add(op[i] as usize),
+                        (op[i + 1] - op[i]) as usize,
+                    )
+                };
+                row.sort_unstable();
+            }
         }
         // SAFETY: one slot per task.
         unsafe { *bp.at(c) = band };
@@ -374,7 +476,7 @@ mod tests {
         let perm = g.sort(&pos);
         let p: Vec<DVec3> = perm.iter().map(|&o| pos[o as usize]).collect();
         let r: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();
-        let (off, jj, block) = build_pairs(None, &g, &p, &r, skin, None);
+        let (off, jj, block) = build_pairs(None, &g, &p, &r, skin, None, &MinImage::default());
         let mut brute = Vec::new();
         for i in 0..n {
             for j in i + 1..n {

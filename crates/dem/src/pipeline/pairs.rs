@@ -2,6 +2,7 @@
 //! to both particles in a coloured block order (all even blocks in parallel, then all odd blocks;
 //! see [`crate::pipeline`]). Closed contacts are gathered into batches of [`LANES`] of one material
 //! pair, and the branch-free contact law runs over a batch at a time.
+use super::periodic::MinImage;
 use crate::contact::{cohesion, evaluate, Geometry, History, PairCoeffs};
 use crate::par::SyncPtr;
 use crate::state::contacts::{PAIR_ACTIVE, PAIR_INDEX};
@@ -27,6 +28,8 @@ pub(crate) struct PairCtx<'a> {
     pub n: usize,
     pub dt: f64,
     pub run: fn(&mut Batch, f64),
+    /// the minimum image of separations (periodic axes)
+    pub image: MinImage,
 }
 
 impl PairCtx<'_> {
@@ -37,7 +40,7 @@ impl PairCtx<'_> {
     /// its own rows and accumulators of particles [b B, (b + 2) B), which are disjoint for blocks of
     /// equal parity because every partner j of row i satisfies j - i < B.
     #[inline(never)]
-    pub(crate) unsafe fn block(&self, b: usize, zero: bool) {
+    pub(crate) unsafe fn block<const PERIODIC: bool>(&self, b: usize, zero: bool) {
         let start = b * self.block;
         let end = ((b + 1) * self.block).min(self.n);
         if zero {
@@ -63,7 +66,12 @@ impl PairCtx<'_> {
                 let j = (*jr & PAIR_INDEX) as usize;
                 let (xj, rj) = (*self.pos.get_unchecked(j), *self.radius.get_unchecked(j));
                 let rs = ri + rj;
-                if (xi - xj).length_squared() >= rs * rs {
+                let d = if PERIODIC {
+                    self.image.image(xi - xj)
+                } else {
+                    xi - xj
+                };
+                if d.length_squared() >= rs * rs {
                     // open: clear the history if the pair carried one
                     if *jr & PAIR_ACTIVE != 0 {
                         *self.hist.at(k) = History::ZERO;
@@ -80,7 +88,7 @@ impl PairCtx<'_> {
                     b.cid = cid;
                     b.c = *self.coeffs.get_unchecked(cid);
                 }
-                self.push(&mut b, i, j, k);
+                self.push(&mut b, i, j, k, d);
                 if b.n == LANES {
                     self.flush(&mut b);
                 }
@@ -90,10 +98,9 @@ impl PairCtx<'_> {
     }
 
     #[inline(always)]
-    unsafe fn push(&self, b: &mut Batch, i: usize, j: usize, k: usize) {
+    unsafe fn push(&self, b: &mut Batch, i: usize, j: usize, k: usize, d: DVec3) {
         let q = b.n;
         b.idx[q] = (i as u32, j as u32, k as u32);
-        let (xi, xj) = (*self.pos.get_unchecked(i), *self.pos.get_unchecked(j));
         let (vi, vj) = (*self.vel.get_unchecked(i), *self.vel.get_unchecked(j));
         let (wi, wj) = (*self.omega.get_unchecked(i), *self.omega.get_unchecked(j));
         let (ri, rj) = (*self.radius.get_unchecked(i), *self.radius.get_unchecked(j));
@@ -103,9 +110,9 @@ impl PairCtx<'_> {
         );
         let h = *self.hist.at(k);
         let put = |a: &mut [f64; LANES], v: f64| *a.get_unchecked_mut(q) = v;
-        put(&mut b.dx, xi.x - xj.x);
-        put(&mut b.dy, xi.y - xj.y);
-        put(&mut b.dz, xi.z - xj.z);
+        put(&mut b.dx, d.x);
+        put(&mut b.dy, d.y);
+        put(&mut b.dz, d.z);
         put(&mut b.vx, vi.x - vj.x);
         put(&mut b.vy, vi.y - vj.y);
         put(&mut b.vz, vi.z - vj.z);

@@ -30,6 +30,8 @@ pub(crate) struct ChunkCtx<'a> {
     pub gravity: DVec3,
     pub dmin: DVec3,
     pub dmax: DVec3,
+    /// positions wrap back into the period along the periodic axes
+    pub image: super::periodic::MinImage,
     pub vmax2: f64,
     pub dt: f64,
     pub n: usize,

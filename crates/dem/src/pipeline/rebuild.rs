@@ -1,8 +1,10 @@
 //! Neighbour rebuild: sort the particles by cell, build the candidate pairs and carry their
 //! history over, then find the sphere-body candidates and carry theirs.
 use super::neighbour_grid::{build_pairs, transfer_history, CellGrid, Waking};
+use super::periodic::MinImage;
 use super::{Pipeline, CHUNK};
 use crate::contact::History;
+use crate::error::{DemError, DemResult};
 use crate::par::{for_each, SyncPtr};
 use crate::state::contacts::{BodyContact, VerletList, PAIR_ACTIVE, PAIR_INDEX};
 use crate::state::{State, DEFAULT_SKIN_FRACTION};
@@ -33,8 +35,9 @@ impl Pipeline {
     /// Rebuild the neighbour list: sort by cell, build pairs, carry history, rebuild body
     /// candidates; with frozen particles, move the history of contacts that became dormant into
     /// the dormant maps and bring back that of contacts that woke.
-    pub(crate) fn rebuild(&mut self, s: &mut State) {
+    pub(crate) fn rebuild(&mut self, s: &mut State) -> DemResult<()> {
         let n = s.particles.len();
+        let image = MinImage::new(s.periodic, &s.domain);
         let skin = effective_skin(s);
         let nb = s.bodies.len();
         let any_frozen = s.particles.any_frozen();
@@ -68,7 +71,25 @@ impl Pipeline {
                 hi = hi.max(p.pos[k]);
                 rmax = rmax.max(p.radius[k]);
             }
-            let mut grid = CellGrid::new(lo, hi, 2.0 * rmax + skin, 2 * n + 64);
+            // along a periodic axis the grid spans the period
+            let axes = image.axes();
+            for a in 0..3 {
+                if axes[a] {
+                    lo[a] = s.domain.min[a];
+                    hi[a] = s.domain.max[a];
+                }
+            }
+            let h = 2.0 * rmax + skin;
+            let mut grid = CellGrid::with_periodic(lo, hi, h, 2 * n + 64, axes);
+            for (a, name) in [(0, "x"), (1, "y")] {
+                if axes[a] && grid.cells()[a] < 3 {
+                    return Err(DemError::invalid(
+                        format!("domain length along periodic {name}"),
+                        hi[a] - lo[a],
+                        format!(">= 3 (2 r_max + skin) = {:e} m", 3.0 * h),
+                    ));
+                }
+            }
             let perm = grid.sort(&p.pos);
             let identity = perm.iter().enumerate().all(|(k, &o)| k as u32 == o);
             if !identity {
@@ -78,7 +99,7 @@ impl Pipeline {
             let pool = self.pool();
             let frozen = any_frozen.then_some(&p.frozen[..]);
             let (offsets, mut jj, block) =
-                build_pairs(pool, &grid, &p.pos, &p.radius, skin, frozen);
+                build_pairs(pool, &grid, &p.pos, &p.radius, skin, frozen, &image);
             let waking = Waking {
                 dormant: &s.contacts.dormant_pairs,
                 ids: &p.id,
@@ -139,6 +160,7 @@ impl Pipeline {
         s.contacts.released.clear();
         self.scratch.resize(n.div_ceil(CHUNK), nb);
         s.contacts.stale = false;
+        Ok(())
     }
 
     /// Sphere-body candidates: every (particle, body, feature) within the skin, sorted by particle

@@ -36,6 +36,15 @@ pub struct Domain {
     pub max: DVec3,
 }
 
+/// Which of the domain's axes are periodic (z never is): a particle leaving through a periodic
+/// face re-enters through the opposite one, and pairs interact across the seam by the minimum
+/// image. Bodies are not imaged.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Periodic {
+    pub x: bool,
+    pub y: bool,
+}
+
 /// Engine settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -64,6 +73,7 @@ pub struct State {
     pub(crate) pairs: PairTable,
     pub(crate) gravity: DVec3,
     pub(crate) domain: Domain,
+    pub(crate) periodic: Periodic,
     pub(crate) config: Config,
     /// time step; `None`: the default [`crate::World::critical_time_step`]
     pub(crate) dt: Option<f64>,
@@ -89,6 +99,7 @@ impl State {
             pairs,
             gravity,
             domain,
+            periodic: Periodic::default(),
             config: Config::default(),
             dt: None,
             time: 0.0,

@@ -321,6 +321,24 @@ impl World {
         Ok(())
     }
 
+    /// Make the domain periodic along x and/or y (z never is): a particle leaving through a
+    /// periodic face re-enters through the opposite one, and particles interact across the seam
+    /// by the minimum image (see `pipeline::periodic`); the period is the domain's length along
+    /// the axis, which must hold at least 3 neighbour cells (3 (2 r_max + skin); checked at the
+    /// next step). Bodies are not imaged: a body near a seam meets only the particles on its side.
+    pub fn set_periodic(&mut self, x: bool, y: bool) {
+        let p = crate::state::Periodic { x, y };
+        if p != self.state.periodic {
+            self.state.periodic = p;
+            self.state.contacts.stale = true;
+        }
+    }
+
+    /// Periodic axes (x, y).
+    pub fn periodic(&self) -> (bool, bool) {
+        (self.state.periodic.x, self.state.periodic.y)
+    }
+
     /// Set gravity [m/s^2].
     pub fn set_gravity(&mut self, g: DVec3) -> DemResult<()> {
         check_vec("gravity", g)?;

@@ -7,6 +7,7 @@ use dem_geometry::Plane;
 
 mod frozen;
 mod golden;
+mod periodic;
 
 /// A fixed plane through `point` with unit normal `normal` (pointing into the particles).
 pub(crate) fn plane(point: DVec3, normal: DVec3, material: u16) -> Body {
