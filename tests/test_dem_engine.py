@@ -84,3 +84,33 @@ def test_bitwise_same_for_threads_and_after_restart(tmp_path):
     d = engine.World.from_checkpoint(str(tmp_path / "half.bin"), c.shapes())
     d.step(200)
     assert d.state_hash() == a.state_hash()
+
+
+def test_frozen_periodic_and_checkpoint_shapes_through_the_bindings(tmp_path):
+    w = small_world()
+    w.step(50)
+    z = w.positions()[:, 2]
+    mask = z < np.median(z)
+    assert w.set_frozen(mask) == mask.sum() == w.n_frozen
+    assert np.array_equal(w.frozen(), mask) and np.all(w.velocities()[mask] == 0.0)
+    before = w.positions()[mask].copy()
+    ids = w.ids()[mask]
+    w.step(100)
+    order = np.argsort(w.ids())
+    assert np.array_equal(w.positions()[order][ids], before), "frozen particles stay put"
+    with pytest.raises(engine.InvalidInputError, match="frozen length"):
+        w.set_frozen(np.zeros(3, dtype=bool))
+    # the checkpoint holds the shapes (and the frozen flags): no shapes needed, given ones checked
+    w.save_checkpoint(str(tmp_path / "f.bin"))
+    r = engine.World.from_checkpoint(str(tmp_path / "f.bin"))
+    assert r.n_frozen == w.n_frozen and r.n_bodies == w.n_bodies
+    engine.World.from_checkpoint(str(tmp_path / "f.bin"), w.shapes())
+    with pytest.raises(engine.BadCheckpointError, match="another shape"):
+        engine.World.from_checkpoint(str(tmp_path / "f.bin"), [engine.Shape.plane((0, 0, 0), (0, 0, 1))])
+    r.step(10)
+    w.step(10)
+    assert r.state_hash() == w.state_hash()
+    assert w.freeze_outside((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), 0.0) == 0
+    assert w.periodic == (False, False)
+    w.set_periodic(True, False)
+    assert w.periodic == (True, False)
