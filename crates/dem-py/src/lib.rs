@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 mod error;
-use error::{geometry, to_py, InvalidInputError};
+use error::{geometry, to_py, BadCheckpointError, InvalidInputError};
 
 fn v3(a: [f64; 3]) -> DVec3 {
     DVec3::new(a[0], a[1], a[2])
@@ -167,16 +167,15 @@ fn motion_from(d: &Bound<'_, PyDict>) -> PyResult<Motion> {
 fn motion_to<'py>(py: Python<'py>, m: &Motion, t: f64) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let arr = |v: DVec3| [v.x, v.y, v.z];
+    d.set_item("kind", m.kind())?;
     match m {
-        Motion::Fixed => d.set_item("kind", "fixed")?,
+        Motion::Fixed => {}
         Motion::Prescribed { velocity, axle, spin } => {
-            d.set_item("kind", "prescribed")?;
             d.set_item("velocity", arr(*velocity))?;
             d.set_item("axle", arr(*axle))?;
             d.set_item("spin", spin.at(t))?;
         }
         Motion::FreeAxle { velocity, axle, inertia, bearing_torque, bearing_coeff, spin } => {
-            d.set_item("kind", "free_axle")?;
             d.set_item("velocity", arr(*velocity))?;
             d.set_item("axle", arr(*axle))?;
             d.set_item("inertia", inertia)?;
@@ -185,7 +184,6 @@ fn motion_to<'py>(py: Python<'py>, m: &Motion, t: f64) -> PyResult<Bound<'py, Py
             d.set_item("spin", spin)?;
         }
         Motion::ServoPlate { normal, target_pressure, area, gain, max_speed, speed } => {
-            d.set_item("kind", "servo_plate")?;
             d.set_item("normal", arr(*normal))?;
             d.set_item("target_pressure", target_pressure)?;
             d.set_item("area", area)?;
@@ -243,11 +241,26 @@ impl World {
         Ok(World { inner })
     }
 
-    /// Rebuild a world from a checkpoint file and the shapes of its bodies (in body order).
+    /// A world from a checkpoint file (the file holds the bodies' shapes). `shapes`, when given,
+    /// must equal the checkpoint's bodies' shapes in body order (else BadCheckpointError): a check
+    /// that the file belongs to the scene the caller expects.
     #[staticmethod]
-    fn from_checkpoint(path: &str, shapes: Vec<Shape>) -> PyResult<Self> {
-        let boxed = shapes.iter().map(|s| s.inner.clone()).collect();
-        let inner = dem::World::from_checkpoint(path, boxed).map_err(to_py)?;
+    #[pyo3(signature = (path, shapes=None))]
+    fn from_checkpoint(py: Python<'_>, path: &str, shapes: Option<Vec<Shape>>) -> PyResult<Self> {
+        let inner = py.allow_threads(|| dem::World::from_checkpoint(path)).map_err(to_py)?;
+        if let Some(shapes) = shapes {
+            let have = inner.bodies();
+            if shapes.len() != have.len() {
+                return Err(BadCheckpointError::new_err(format!(
+                    "bad checkpoint: it has {} bodies, {} shapes given", have.len(), shapes.len()
+                )));
+            }
+            if let Some(k) = shapes.iter().zip(have).position(|(s, b)| s.inner != b.shape) {
+                return Err(BadCheckpointError::new_err(format!(
+                    "bad checkpoint: body {k} has another shape than the one given"
+                )));
+            }
+        }
         Ok(World { inner })
     }
 
@@ -311,6 +324,17 @@ impl World {
         self.inner.bodies().len()
     }
 
+    /// Periodic boundaries along x and/or y (the domain's length is the period; z never is):
+    /// particles leaving a periodic face re-enter at the opposite one and interact across the
+    /// seam by the minimum image; bodies are not imaged.
+    fn set_periodic(&mut self, x: bool, y: bool) {
+        self.inner.set_periodic(x, y)
+    }
+    /// (x, y): which axes are periodic.
+    #[getter]
+    fn periodic(&self) -> (bool, bool) {
+        self.inner.periodic()
+    }
     fn set_gravity(&mut self, g: [f64; 3]) -> PyResult<()> {
         self.inner.set_gravity(v3(g)).map_err(to_py)
     }
@@ -448,6 +472,27 @@ impl World {
         d.set_item("fn_s", PyArray1::from_vec(py, fns))?;
         Ok(d)
     }
+    /// Freeze (True) or wake (False) every particle, in the engine's current order (as
+    /// positions()). A frozen particle is not integrated (freezing stops it) but still pushes on
+    /// active particles and moving bodies; contacts between frozen particles, and of a frozen
+    /// particle with a fixed body, sleep with their history until one side wakes. Takes effect at
+    /// the next step; kept in checkpoints. Returns the number frozen.
+    fn set_frozen(&mut self, mask: PyReadonlyArray1<'_, bool>) -> PyResult<usize> {
+        self.inner.set_frozen(mask.as_slice()?).map_err(to_py)
+    }
+    /// Frozen flags (bool, current order).
+    fn frozen<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, self.inner.frozen())
+    }
+    #[getter]
+    fn n_frozen(&self) -> usize {
+        self.inner.n_frozen()
+    }
+    /// Every particle inside the box [box_min, box_max] active; outside it, those slower than
+    /// speed_below (m/s) frozen, the faster ones left as they are. Returns the number frozen.
+    fn freeze_outside(&mut self, box_min: [f64; 3], box_max: [f64; 3], speed_below: f64) -> PyResult<usize> {
+        self.inner.freeze_outside(v3(box_min), v3(box_max), speed_below).map_err(to_py)
+    }
     fn kinetic_energy(&self) -> f64 {
         self.inner.kinetic_energy()
     }
@@ -468,6 +513,8 @@ impl World {
         let inner = &self.inner;
         py.allow_threads(|| inner.save_checkpoint(path)).map_err(to_py)
     }
+    /// Replace the whole state (bodies and their shapes included) by a checkpoint's; the number of
+    /// threads is kept.
     fn load_checkpoint(&mut self, py: Python<'_>, path: &str) -> PyResult<()> {
         let inner = &mut self.inner;
         py.allow_threads(|| inner.load_checkpoint(path)).map_err(to_py)
