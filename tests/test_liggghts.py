@@ -154,11 +154,14 @@ def test_the_written_deck_runs_unchanged_with_mpirun_np_2(tiny_run, tmp_path):
     n1, r1 = lg.read_ave_time(src / lg.FORCES_NAME)
     n2, r2 = lg.read_ave_time(work / lg.FORCES_NAME)
     assert n1 == n2 and r1.shape == r2.shape and np.array_equal(r1[:, 1], r2[:, 1])  # the same record times
-    # the same bed and disc: the two decompositions agree until round-off grows in the granular chaos;
-    # the first contact row is the same (it depends on the disc's path and the relaxed bed only)
+    # the same bed and disc: the two decompositions agree until round-off grows in the granular chaos
+    # (the relaxation before the disc enters already differs in the last digits); the first contact comes
+    # at the same travel to within one particle radius (15 mm, the roughness of the relaxed surface)
     f1 = np.flatnonzero(np.abs(r1[:, 2]) > 0)[0]
     f2 = np.flatnonzero(np.abs(r2[:, 2]) > 0)[0]
-    assert abs(int(f1) - int(f2)) <= 1
+    row_s = float(r1[1, 1] - r1[0, 1])
+    rows_per_radius = 0.015 / (2.0 / 3.6 * row_s)  # tiny.toml: 15 mm spheres, 2 km/h
+    assert abs(int(f1) - int(f2)) <= rows_per_radius
     d1, d2 = lg.read_dump(src / lg.FINAL_DUMP), lg.read_dump(work / lg.FINAL_DUMP)
     assert np.array_equal(d1["id"], d2["id"])  # every particle is still there on 2 ranks
 
