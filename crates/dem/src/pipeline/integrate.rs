@@ -10,17 +10,38 @@ impl ChunkCtx<'_> {
     /// Only the task of chunk `c` may run this for `c` (see [`ChunkCtx::chunk`]).
     #[inline(always)]
     pub(crate) unsafe fn integrate(&self, c: usize) {
+        // one loop per case, so that a world without frozen particles or periodic axes runs a
+        // loop without their tests
+        match (self.any_frozen, self.image.any()) {
+            (false, false) => self.integrate_with::<false, false>(c),
+            (true, false) => self.integrate_with::<true, false>(c),
+            (false, true) => self.integrate_with::<false, true>(c),
+            (true, true) => self.integrate_with::<true, true>(c),
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn integrate_with<const FROZEN: bool, const PERIODIC: bool>(&self, c: usize) {
         let start = c * CHUNK;
         let end = ((c + 1) * CHUNK).min(self.n);
         let dt = self.dt;
         let ob = c * self.nb * 2;
+        // the rolling couples of this chunk's body contacts, in particle order
         let rolls = &*self.rolls.at(c);
-        let mut next_roll = 0;
+        let mut next = 0;
+        let mut next_particle = rolls.first().map_or(usize::MAX, |e| e.0 as usize);
         let mut vmax2 = 0.0f64;
         let mut err = None;
         for i in start..end {
-            if *self.frozen.get_unchecked(i) {
-                // at rest where it is; its contact sums of this step stay for the record
+            if FROZEN && *self.frozen.get_unchecked(i) {
+                // at rest where it is; its contact sums of this step stay for the record (a
+                // frozen particle does not spin: its couples are zero)
+                if i == next_particle {
+                    while next < rolls.len() && rolls[next].0 as usize == i {
+                        next += 1;
+                    }
+                    next_particle = rolls.get(next).map_or(usize::MAX, |e| e.0 as usize);
+                }
                 continue;
             }
             let r = *self.radius.get_unchecked(i);
@@ -46,22 +67,26 @@ impl ChunkCtx<'_> {
                 w_new = rolling::apply_clamped(w_free, hat, roll, dt, 0.4 * m * r2);
                 // the couples of this particle's body contacts, as far as the clamp applied them,
                 // act on the bodies in the opposite sense
-                if next_roll < rolls.len() && rolls[next_roll].0 as usize == i {
+                if i == next_particle {
                     let s = rolling::applied_fraction(w_free, hat, roll, dt, 0.4 * m * r2);
-                    while next_roll < rolls.len() && rolls[next_roll].0 as usize == i {
-                        let (_, b, q) = rolls[next_roll];
+                    while next < rolls.len() && rolls[next].0 as usize == i {
+                        let (_, b, q) = rolls[next];
                         *self.out_body.at(ob + 2 * b as usize + 1) += (s * q) * hat;
-                        next_roll += 1;
+                        next += 1;
                     }
                 }
             }
-            while next_roll < rolls.len() && (rolls[next_roll].0 as usize) <= i {
-                next_roll += 1;
+            if i == next_particle {
+                // (entries left when the particle did not spin: no couple)
+                while next < rolls.len() && rolls[next].0 as usize == i {
+                    next += 1;
+                }
+                next_particle = rolls.get(next).map_or(usize::MAX, |e| e.0 as usize);
             }
             *w = w_new;
             let x = self.pos.at(i);
             *x += dt * *v;
-            if self.image.any() {
+            if PERIODIC {
                 *x = self.image.wrap(*x);
             }
             let v2 = v.length_squared();

@@ -157,6 +157,8 @@ pub(crate) struct Pipeline {
     /// first body contact of each particle chunk (derived from the state's body contacts)
     pub bc_chunk: Vec<u32>,
     pub scratch: Scratch,
+    /// whether any particle is frozen (set at every rebuild and sync: freezing forces a rebuild)
+    pub any_frozen: bool,
     /// cached stability limit (f64 bits; NO_LIMIT when not computed)
     limit_cache: AtomicU64,
     threads: usize,
@@ -172,6 +174,7 @@ impl Pipeline {
             mass_factor: Vec::new(),
             bc_chunk: Vec::new(),
             scratch: Scratch::default(),
+            any_frozen: false,
             limit_cache: AtomicU64::new(NO_LIMIT),
             threads: 1,
             pool: None,
@@ -197,6 +200,7 @@ impl Pipeline {
             })
             .collect();
         self.mass_factor = state.materials.iter().map(|m| m.mass_factor()).collect();
+        self.any_frozen = state.particles.any_frozen();
         self.index_body_contacts(state);
         self.scratch
             .resize(state.particles.len().div_ceil(CHUNK), state.bodies.len());
@@ -376,6 +380,7 @@ impl Pipeline {
             let ctx = ChunkCtx {
                 mat: &p.mat,
                 frozen: &p.frozen,
+                any_frozen: self.any_frozen,
                 radius: &p.radius,
                 pos: SyncPtr::new(&mut p.pos),
                 vel: SyncPtr::new(&mut p.vel),

@@ -13,6 +13,8 @@ use glam::DVec3;
 pub(crate) struct ChunkCtx<'a> {
     pub mat: &'a [u16],
     pub frozen: &'a [bool],
+    /// whether any particle is frozen (else the integration loop skips the test)
+    pub any_frozen: bool,
     pub radius: &'a [f64],
     pub pos: SyncPtr<DVec3>,
     pub vel: SyncPtr<DVec3>,

@@ -41,6 +41,7 @@ impl Pipeline {
         let skin = effective_skin(s);
         let nb = s.bodies.len();
         let any_frozen = s.particles.any_frozen();
+        self.any_frozen = any_frozen;
         let c = &s.contacts;
         let dormancy = any_frozen
             || !c.dormant_pairs.is_empty()
