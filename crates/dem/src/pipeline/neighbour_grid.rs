@@ -291,41 +291,22 @@ pub(crate) fn build_pairs(
     let cp = SyncPtr::new(&mut counts);
     let active_cell = frozen.map(|fr| grid.cells_with_active(fr));
     let periodic = image.any();
-    let visit = |i: usize, g: &mut dyn FnMut(usize)| {
-        let (xi, ri) = (pos[i], radius[i]);
-        let mut near = |j: usize| {
-            let c = ri + radius[j] + skin;
-            let d = if periodic {
-                image.image(xi - pos[j])
-            } else {
-                xi - pos[j]
-            };
-            if d.length_squared() < c * c {
-                g(j);
-            }
-        };
-        let cells_of_frozen = |c: usize| active_cell.as_ref().is_some_and(|a| a[c]);
-        match frozen {
-            Some(fr) if fr[i] => {
-                let mut only_active = |j: usize| {
-                    if !fr[j] {
-                        near(j)
-                    }
-                };
-                if periodic {
-                    grid.for_around(i, xi, cells_of_frozen, only_active)
-                } else {
-                    grid.for_forward(i, xi, cells_of_frozen, &mut only_active)
-                }
-            }
-            _ => {
-                if periodic {
-                    grid.for_around(i, xi, |_| true, near)
-                } else {
-                    grid.for_forward(i, xi, |_| true, near)
-                }
-            }
-        }
+    let rows = Rows {
+        grid,
+        pos,
+        radius,
+        skin,
+        frozen: frozen.unwrap_or(&[]),
+        active_cell: active_cell.as_deref().unwrap_or(&[]),
+        image,
+    };
+    // one search loop per case, so that a world without frozen particles or periodic axes
+    // searches without their tests
+    let visit = |i: usize, g: &mut dyn FnMut(usize)| match (frozen.is_some(), periodic) {
+        (false, false) => rows.visit::<false, false>(i, g),
+        (true, false) => rows.visit::<true, false>(i, g),
+        (false, true) => rows.visit::<false, true>(i, g),
+        (true, true) => rows.visit::<true, true>(i, g),
     };
     for_each(pool, nch, |c| {
         for i in c * CH..((c + 1) * CH).min(n) {
@@ -375,6 +356,54 @@ pub(crate) fn build_pairs(
     });
     let band = bw.iter().copied().max().unwrap_or(0) as usize;
     (offsets, jj, (band + 1).max(MIN_BLOCK))
+}
+
+/// What the search of one row needs.
+struct Rows<'a> {
+    grid: &'a CellGrid,
+    pos: &'a [DVec3],
+    radius: &'a [f64],
+    skin: f64,
+    frozen: &'a [bool],
+    active_cell: &'a [bool],
+    image: &'a MinImage,
+}
+
+impl Rows<'_> {
+    /// Call `g(j)` for every candidate partner j > i of row i.
+    #[inline(always)]
+    fn visit<const FROZEN: bool, const PERIODIC: bool>(&self, i: usize, g: &mut dyn FnMut(usize)) {
+        let (xi, ri) = (self.pos[i], self.radius[i]);
+        let mut near = |j: usize| {
+            let c = ri + self.radius[j] + self.skin;
+            let d = if PERIODIC {
+                self.image.image(xi - self.pos[j])
+            } else {
+                xi - self.pos[j]
+            };
+            if d.length_squared() < c * c {
+                g(j);
+            }
+        };
+        if FROZEN && self.frozen[i] {
+            let fr = self.frozen;
+            let cells = |c: usize| self.active_cell[c];
+            let only_active = |j: usize| {
+                if !fr[j] {
+                    near(j)
+                }
+            };
+            if PERIODIC {
+                self.grid.for_around(i, xi, cells, only_active)
+            } else {
+                self.grid.for_forward(i, xi, cells, only_active)
+            }
+        } else if PERIODIC {
+            self.grid.for_around(i, xi, |_| true, near)
+        } else {
+            self.grid.for_forward(i, xi, |_| true, near)
+        }
+    }
 }
 
 /// Dormant pair histories to bring back at a rebuild: the map by (smaller id, larger id), the
