@@ -41,7 +41,7 @@
 //! # Design notes
 //! - **Memory** (about 290 bytes per particle on the benchmark bed): particle arrays in structure
 //!   of arrays (position, velocity, angular velocity, contact force, torque, rolling torque,
-//!   radius, id, material: 142 bytes; masses are computed from radius and density), a half Verlet
+//!   radius, id, material, frozen flag: 143 bytes; masses are computed from radius and density), a half Verlet
 //!   list in CSR form with 36 bytes per candidate pair (partner index with an "active" flag bit,
 //!   and the 32-byte history U_0, U_t), and sphere-body candidates at 48 bytes each. Pair forces
 //!   are not stored: see the next point. [`World::bytes_per_particle`] measures it.
@@ -61,6 +61,12 @@
 //!   holds the list, so a restart continues bitwise.
 //! - Particle order changes at rebuilds; per-particle slices are in the current order, with
 //!   [`World::ids`] giving the identity of each entry.
+//! - **Frozen particles** ([`World::set_frozen`]) are not integrated but push on active particles
+//!   and moving bodies with the full law and history; pairs of frozen particles and frozen
+//!   particles on fixed bodies are neither searched nor computed, their history asleep in the
+//!   state until one side wakes. With nothing frozen the step is bitwise what it was.
+//! - **Periodic boundaries** along x and y ([`World::set_periodic`]): minimum images in the
+//!   neighbour search and the contact law, positions wrapped; bodies are not imaged.
 pub mod checkpoint;
 pub mod contact;
 pub mod error;
