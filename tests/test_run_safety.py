@@ -171,7 +171,10 @@ def test_sigterm_checkpoints_and_the_resumed_run_is_bytewise_identical(tmp_path)
     done = subprocess.run(CLI + ["dem", "resume", str(run)], cwd=ROOT, env=_env(), capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0, done.stderr
-    for name in ("summary.json", "forces.csv", "furrow.csv"):
+    from test_dem_resume import deterministic_summary  # summary.json less its wall-clock timing
+
+    assert deterministic_summary(run) == deterministic_summary(ref)
+    for name in ("forces.csv", "furrow.csv"):
         assert (run / name).read_bytes() == (ref / name).read_bytes(), name
 
 
