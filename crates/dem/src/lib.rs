@@ -5,10 +5,16 @@
 //! section 2.3, a neighbour grid with Verlet lists, a deterministic parallel step, and
 //! checkpoints. Knows nothing of Python.
 //!
-//! Modules: [`contact`] (the contact law's sub-models), [`material`] (materials and pair table),
-//! [`body`] (rigid bodies and their motions), [`neighbour_grid`] (cells, sorting, Verlet lists),
-//! [`world`] (the public API and the step pipeline), [`checkpoint`] (the binary state file),
-//! [`error`] (the one error type).
+//! Modules, as in rapier's split of sets and pipeline:
+//! - [`state`]: everything a checkpoint holds, plain serialisable data: [`material`] (materials
+//!   and pair table), [`body`] (rigid bodies, their shapes and motions), particles, and the
+//!   contacts' history;
+//! - `pipeline` (private): the step and its workspace only (neighbour grid and Verlet-list
+//!   builder, pair forces, the per-particle pass, derived tables, buffers, the thread pool), never
+//!   written and always rebuilt from a state;
+//! - [`contact`]: the contact law's sub-models, each tested alone and called by the pipeline;
+//! - [`world`]: the public API over a state and its pipeline; [`checkpoint`]: header and checksum
+//!   around the serialised state; [`error`]: the one error type.
 //!
 //! # Using it
 //! ```no_run
@@ -35,7 +41,7 @@
 //! # Design notes
 //! - **Memory** (about 290 bytes per particle on the benchmark bed): particle arrays in structure
 //!   of arrays (position, velocity, angular velocity, contact force, torque, rolling torque,
-//!   radius, id, material: 142 bytes; masses are computed from radius and density), a half Verlet
+//!   radius, id, material, frozen flag: 143 bytes; masses are computed from radius and density), a half Verlet
 //!   list in CSR form with 36 bytes per candidate pair (partner index with an "active" flag bit,
 //!   and the 32-byte history U_0, U_t), and sphere-body candidates at 48 bytes each. Pair forces
 //!   are not stored: see the next point. [`World::bytes_per_particle`] measures it.
@@ -55,21 +61,27 @@
 //!   holds the list, so a restart continues bitwise.
 //! - Particle order changes at rebuilds; per-particle slices are in the current order, with
 //!   [`World::ids`] giving the identity of each entry.
-pub mod body;
+//! - **Frozen particles** ([`World::set_frozen`]) are not integrated but push on active particles
+//!   and moving bodies with the full law and history; pairs of frozen particles and frozen
+//!   particles on fixed bodies are neither searched nor computed, their history asleep in the
+//!   state until one side wakes. With nothing frozen the step is bitwise what it was.
+//! - **Periodic boundaries** along x and y ([`World::set_periodic`]): minimum images in the
+//!   neighbour search and the contact law, positions wrapped; bodies are not imaged.
 pub mod checkpoint;
 pub mod contact;
 pub mod error;
 pub mod hash;
-pub mod material;
-pub mod neighbour_grid;
 mod par;
+pub(crate) mod pipeline;
+pub mod state;
 pub mod world;
 
-pub use body::{Body, BodyShape, Motion, SpinRate};
 pub use dem_geometry;
 pub use error::{DemError, DemResult};
 pub use glam::{DQuat, DVec3};
-pub use material::{Material, PairParams, PairTable};
+pub use state::body::{self, Body, BodyShape, Motion, SpinRate};
+pub use state::material::{self, Material, PairParams, PairTable};
+pub use state::{Periodic, State};
 pub use world::{Config, ContactInfo, Domain, Partner, PhaseTimes, World};
 
 /// Engine version, recorded in checkpoints.

@@ -47,7 +47,7 @@ from discforce.config.schema import (
 __all__ = [
     "Material", "SoilMaterial", "SteelMaterial", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
     "MonoPsd", "TablePsd", "Psd", "BedStages", "BedConfig",
-    "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "DiscRunConfig",
+    "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "TravellingWindow", "DiscRunConfig",
     "HeapFit", "ReposeConfig", "Scenario", "load_scenario", "scenario_from_dict",
     "defaults_table", "disc_mass", "disc_axle_inertia",
 ]
@@ -396,6 +396,58 @@ class SteadyCriteria(Model):
         return self.model_dump()
 
 
+class TravellingWindow(Model):
+    """The window that travels with the disc (DEM spec: computing only what moves).
+
+    A box around the disc's footprint (its part below the surface plus a depth above it, for the soil
+    it heaps) with margins ahead, behind, to each side and below; it moves with the disc. Particles in
+    it are computed; soil ahead wakes when the box reaches it; a particle outside it is frozen once its
+    speed has stayed below ``rest_speed`` for ``rest_time``. A frozen particle still pushes on the
+    computed ones and on the disc with its full contact law (the engine's frozen particles), but it
+    does not yield: the frozen soil is a rigid rough wall. Defaults of the margins, with d the working
+    depth and d_p the largest particle diameter (choice): ahead 6 d + 4 d_p, behind d + 4 d_p, each side
+    1.5 d + 4 d_p, below the footprint d / 2 + 3 d_p. The margin ahead is the one that matters: a compacted
+    bed carries the disc's push well ahead of the soil that moves, and at the quick scale (d 67 mm,
+    d_p 30 mm, sweep 45) frozen soil 254 mm ahead of the footprint (2 d + 4 d_p) raised the draught
+    while the disc entered by 12-16 % in each of four runs, 350 mm by 8-9 %, 500 mm by 2-5 %, within
+    the scatter of runs without a window (examples/README.md). At the paper's resolution the defaults
+    make a box of about 0.95 m along the longest footprint (sweep 6), 0.68 m across the widest (sweep
+    90) and 0.16 m deep, about 20,000 of the bin's 359,000 particles."""
+
+    mode: Literal["auto", "off"] = _param(
+        "off", "auto: compute the window only; off: every particle at every step.",
+        "choice: off unless asked, as every existing run; the paper's and quick examples say auto")
+    ahead: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin ahead of the footprint's leading edge (m); none: 6 d + 4 d_p.", "choice")
+    behind: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin behind the footprint's trailing edge (m); none: d + 4 d_p.", "choice")
+    sides: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin beyond each side of the footprint (m); none: 1.5 d + 4 d_p.", "choice")
+    below: Length(0.0, 100.0, lo_open=False) | None = _param(
+        None, "Margin below the footprint's lowest point (m); none: d / 2 + 3 d_p.", "choice")
+    scale: Number(0.1, 100.0) = _param(
+        1.0, "Factor on all four margins (1.5: the convergence check).", "choice")
+    rest_speed: Speed(0.0, 10.0) = _param(
+        "5 mm/s", "A particle outside the box freezes once its speed has stayed below this for "
+        "rest_time.",
+        "choice: half the bed's rest criterion (0.01 m/s rms)")
+    rest_time: Time(0.0, 10.0, lo_open=False) = _param(
+        "30 ms", "How long a particle outside the box must stay below rest_speed before it freezes "
+        "(checked at each update of the window).",
+        "choice: longer than a bounce of a thrown particle (2 v / g = 20 ms at 0.1 m/s)")
+    update_travel: Length(0.0, 10.0) | None = _param(
+        None, "Disc travel between two updates of the window (m, rounded to whole force rows); none: "
+        "d_p / 4.", "choice: a small fraction of the margins")
+
+    def margins(self, depth: float, particle_diameter: float) -> dict[str, float]:
+        """The four margins (m) for working depth d and largest particle diameter d_p, scaled."""
+        d, dp = float(depth), float(particle_diameter)
+        given = {"ahead": self.ahead, "behind": self.behind, "sides": self.sides, "below": self.below}
+        derived = {"ahead": 6.0 * d + 4.0 * dp, "behind": d + 4.0 * dp, "sides": 1.5 * d + 4.0 * dp,
+                   "below": 0.5 * d + 3.0 * dp}
+        return {k: self.scale * (derived[k] if v is None else float(v)) for k, v in given.items()}
+
+
 class DiscRunConfig(Model):
     """A disc towed through a bed (DEM spec, scenario 2)."""
 
@@ -431,6 +483,8 @@ class DiscRunConfig(Model):
     checkpoint_wall_interval: Time(0.0, 1e6) = _param("120 s", "Wall-clock time between checkpoints.",
                                                       "choice")
     steady: SteadyCriteria = _section(SteadyCriteria, "Steady-state window criterion.")
+    window: TravellingWindow = _section(TravellingWindow, "The window of computed particles that travels "
+                                        "with the disc (mode auto) or none (off).")
     time_step: Time(0.0, 1e-2) | None = _param(
         None, "dt (s); none: f sqrt(m_eq,min / K2,max) from the stiffest pair.", SPEC)
     time_step_factor: Number(0.0, 1.0, lo_open=True) = _param(0.2, "f of the automatic time step.", SPEC)
@@ -651,16 +705,19 @@ def scenario_from_dict(data: dict[str, Any], base_dir: str | Path | None = None)
     """Build the scenario named by ``data["kind"]``; relative file paths are taken from ``base_dir``."""
     if not isinstance(data, dict):
         raise ConfigError("(root)", data, "expected a table of settings")
+    from discforce.config.lab import LAB_KINDS  # the laboratory tests (config.lab imports this module)
+
+    kinds = {**_KINDS, **LAB_KINDS}
     kind = data.get("kind")
-    if kind not in _KINDS:
-        raise ConfigError("kind", kind, "required: one of " + ", ".join(f'"{k}"' for k in _KINDS))
+    if kind not in kinds:
+        raise ConfigError("kind", kind, "required: one of " + ", ".join(f'"{k}"' for k in kinds))
     data = dict(data)
     if base_dir is not None:
         for key in _PATH_KEYS:
             value = data.get(key)
             if isinstance(value, str) and not Path(value).is_absolute():
                 data[key] = str(Path(base_dir) / value)
-    return validate(_KINDS[kind], data)
+    return validate(kinds[kind], data)
 
 
 def load_scenario(path: str | Path) -> Scenario:

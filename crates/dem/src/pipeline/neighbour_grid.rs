@@ -14,16 +14,13 @@
 //!   consecutive particles; the pairs of block b touch only particles of blocks b and b+1, so all
 //!   even blocks can scatter their forces at once, then all odd blocks. The block layout depends on
 //!   the state only, never on the number of threads.
+use super::periodic::MinImage;
 use crate::contact::History;
 use crate::par::{for_each, SyncPtr};
+use crate::state::contacts::{VerletList, PAIR_ACTIVE, PAIR_INDEX};
 use glam::DVec3;
 use rayon::ThreadPool;
-
-/// Bits of a Verlet-list entry that hold the partner index.
-pub(crate) const PAIR_INDEX: u32 = 0x7fff_ffff;
-/// Flag bit of a Verlet-list entry: the pair carries a (possibly) non-zero history. It lets the
-/// force loop skip reading the history of open pairs.
-pub(crate) const PAIR_ACTIVE: u32 = 0x8000_0000;
+use std::collections::BTreeMap;
 
 /// Smallest block of the coloured force loop (particles).
 pub(crate) const MIN_BLOCK: usize = 256;
@@ -39,13 +36,30 @@ pub(crate) struct CellGrid {
     stride: [usize; 3],
     /// world axes in (slow, mid, fast) order
     order: [usize; 3],
+    /// periodic world axes (their cells wrap around)
+    periodic: [bool; 3],
     /// first particle (sorted order) of each cell, length cells + 1
     pub cell_start: Vec<u32>,
 }
 
 impl CellGrid {
-    /// A grid over the box [lo, hi] with cells at least `h` wide, at most about `max_cells` cells.
+    /// A grid over the box [lo, hi] with cells at least `h` wide, at most about `max_cells` cells,
+    /// not periodic.
+    #[cfg(test)]
     pub fn new(lo: DVec3, hi: DVec3, h: f64, max_cells: usize) -> Self {
+        Self::with_periodic(lo, hi, h, max_cells, [false; 3])
+    }
+
+    /// A grid whose cells wrap around along the `periodic` axes (there [lo, hi] must be the
+    /// period). The slowest axis is a non-periodic one, so that a pair across a seam is still
+    /// within two slabs of cells in the sorted order (the block colouring needs it).
+    pub fn with_periodic(
+        lo: DVec3,
+        hi: DVec3,
+        h: f64,
+        max_cells: usize,
+        periodic: [bool; 3],
+    ) -> Self {
         let ext = (hi - lo).max(DVec3::splat(0.0));
         let mut h = h;
         let mut n;
@@ -60,8 +74,13 @@ impl CellGrid {
             h *= 1.25;
         }
         let mut order = [0usize, 1, 2];
-        // slowest = most cells; ties broken by axis index, so the order is a function of the state
-        order.sort_by(|&a, &b| n[b].cmp(&n[a]).then(a.cmp(&b)));
+        // slowest = most cells among the non-periodic axes; ties broken by axis index, so the
+        // order is a function of the state
+        order.sort_by(|&a, &b| {
+            (periodic[a].cmp(&periodic[b]))
+                .then(n[b].cmp(&n[a]))
+                .then(a.cmp(&b))
+        });
         let mut stride = [0usize; 3];
         stride[order[2]] = 1;
         stride[order[1]] = n[order[2]];
@@ -81,7 +100,55 @@ impl CellGrid {
             n,
             stride,
             order,
+            periodic,
             cell_start: Vec::new(),
+        }
+    }
+
+    /// Cells along each world axis.
+    pub fn cells(&self) -> [usize; 3] {
+        self.n
+    }
+
+    /// Call `f(j)` for every particle j > i in the cells `cell_ok` accepts among the 27 cells
+    /// around particle i's cell, wrapping around the periodic axes (each at least 3 cells, so no
+    /// cell is visited twice). The j are not in increasing order.
+    #[inline]
+    pub fn for_around(
+        &self,
+        i: usize,
+        xi: DVec3,
+        cell_ok: impl Fn(usize) -> bool,
+        mut f: impl FnMut(usize),
+    ) {
+        let c = self.coord(xi);
+        for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                for dz in -1..=1i64 {
+                    let mut idx = 0usize;
+                    let mut inside = true;
+                    for (a, d) in [dx, dy, dz].into_iter().enumerate() {
+                        let n = self.n[a] as i64;
+                        let mut k = c[a] as i64 + d;
+                        if self.periodic[a] {
+                            k = k.rem_euclid(n);
+                        } else if k < 0 || k >= n {
+                            inside = false;
+                        }
+                        idx += k.max(0) as usize * self.stride[a];
+                    }
+                    if !inside || !cell_ok(idx) {
+                        continue;
+                    }
+                    let (a, b) = (
+                        self.cell_start[idx] as usize,
+                        self.cell_start[idx + 1] as usize,
+                    );
+                    for j in a.max(i + 1)..b {
+                        f(j);
+                    }
+                }
+            }
         }
     }
 
@@ -133,21 +200,37 @@ impl CellGrid {
         perm
     }
 
-    /// Call `f(j)` for every particle j > i in the 14 cells of the forward half stencil of
-    /// particle i's cell (own cell and the 13 cells of larger linear index), in increasing j.
-    /// Requires the particles sorted by cell ([`sort`](Self::sort)).
+    /// Per cell: whether it holds a particle that is not `frozen` (the particles sorted by cell).
+    pub fn cells_with_active(&self, frozen: &[bool]) -> Vec<bool> {
+        self.cell_start
+            .windows(2)
+            .map(|w| frozen[w[0] as usize..w[1] as usize].iter().any(|&f| !f))
+            .collect()
+    }
+
+    /// Call `f(j)` for every particle j > i in the cells `cell_ok` accepts of the 14 cells of the
+    /// forward half stencil of particle i's cell (own cell and the 13 cells of larger linear
+    /// index), in increasing j. Requires the particles sorted by cell ([`sort`](Self::sort)).
     #[inline]
-    pub fn for_forward(&self, i: usize, xi: DVec3, mut f: impl FnMut(usize)) {
+    pub fn for_forward(
+        &self,
+        i: usize,
+        xi: DVec3,
+        cell_ok: impl Fn(usize) -> bool,
+        mut f: impl FnMut(usize),
+    ) {
         let c = self.coord(xi);
         let (s, m, fa) = (self.order[0], self.order[1], self.order[2]);
         let own = c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2];
         // own cell: j > i
-        let (a, b) = (
-            self.cell_start[own] as usize,
-            self.cell_start[own + 1] as usize,
-        );
-        for j in a.max(i + 1)..b {
-            f(j);
+        if cell_ok(own) {
+            let (a, b) = (
+                self.cell_start[own] as usize,
+                self.cell_start[own + 1] as usize,
+            );
+            for j in a.max(i + 1)..b {
+                f(j);
+            }
         }
         // forward neighbours in lexicographic (slow, mid, fast) order
         for ds in 0..=1i64 {
@@ -170,6 +253,9 @@ impl CellGrid {
                     let idx = cs as usize * self.stride[s]
                         + cm as usize * self.stride[m]
                         + cf as usize * self.stride[fa];
+                    if !cell_ok(idx) {
+                        continue;
+                    }
                     let (a, b) = (
                         self.cell_start[idx] as usize,
                         self.cell_start[idx + 1] as usize,
@@ -183,58 +269,44 @@ impl CellGrid {
     }
 }
 
-/// The half Verlet list with its contact history and the block layout of the force loop.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct VerletList {
-    /// CSR row starts, length n + 1.
-    pub offsets: Vec<u32>,
-    /// Partner j of each candidate pair (j > row) in the low 31 bits; the top bit is
-    /// [`PAIR_ACTIVE`].
-    pub j: Vec<u32>,
-    /// History of each candidate pair (zero when open).
-    pub hist: Vec<History>,
-    /// Block size B of the coloured force loop.
-    pub block: usize,
-    /// Bound on the largest particle displacement since the build [m].
-    pub disp: f64,
-    /// Bound on the largest body-surface displacement since the build [m].
-    pub body_disp: f64,
-    /// Skin of the build [m].
-    pub skin: f64,
-}
-
-impl VerletList {
-    pub fn n_blocks(&self, n: usize) -> usize {
-        if n == 0 {
-            0
-        } else {
-            n.div_ceil(self.block)
-        }
-    }
-}
-
 /// Build the candidate pairs of particles sorted by cell: rows in increasing i, partners in
-/// increasing j. Returns (offsets, j, block size).
+/// increasing j. With `frozen` flags, pairs of two frozen particles are not searched: a frozen
+/// particle's row visits only the cells that hold an active particle, and only those particles.
+/// With periodic axes (`image`), separations are minimum images and a row visits the 27 cells
+/// around its own, wrapping around (each pair is found from both sides and kept in the row of the
+/// smaller index). Returns (offsets, j, block size).
 pub(crate) fn build_pairs(
     pool: Option<&ThreadPool>,
     grid: &CellGrid,
     pos: &[DVec3],
     radius: &[f64],
     skin: f64,
+    frozen: Option<&[bool]>,
+    image: &MinImage,
 ) -> (Vec<u32>, Vec<u32>, usize) {
     let n = pos.len();
     const CH: usize = 1024;
     let nch = n.div_ceil(CH);
     let mut counts = vec![0u32; n + 1];
     let cp = SyncPtr::new(&mut counts);
-    let visit = |i: usize, g: &mut dyn FnMut(usize)| {
-        let (xi, ri) = (pos[i], radius[i]);
-        grid.for_forward(i, xi, |j| {
-            let c = ri + radius[j] + skin;
-            if (xi - pos[j]).length_squared() < c * c {
-                g(j);
-            }
-        });
+    let active_cell = frozen.map(|fr| grid.cells_with_active(fr));
+    let periodic = image.any();
+    let rows = Rows {
+        grid,
+        pos,
+        radius,
+        skin,
+        frozen: frozen.unwrap_or(&[]),
+        active_cell: active_cell.as_deref().unwrap_or(&[]),
+        image,
+    };
+    // one search loop per case, so that a world without frozen particles or periodic axes
+    // searches without their tests
+    let visit = |i: usize, g: &mut dyn FnMut(usize)| match (frozen.is_some(), periodic) {
+        (false, false) => rows.visit::<false, false>(i, g),
+        (true, false) => rows.visit::<true, false>(i, g),
+        (false, true) => rows.visit::<false, true>(i, g),
+        (true, true) => rows.visit::<true, true>(i, g),
     };
     for_each(pool, nch, |c| {
         for i in c * CH..((c + 1) * CH).min(n) {
@@ -266,6 +338,19 @@ pub(crate) fn build_pairs(
                 band = band.max((j - i) as u32);
             });
         }
+        if periodic {
+            // rows from the 27-cell search come unordered
+            for i in c * CH..((c + 1) * CH).min(n) {
+                // SAFETY: row i belongs to this task.
+                let row = unsafe {
+                    std::slice::from_raw_parts_mut(
+                        jp.0.add(op[i] as usize),
+                        (op[i + 1] - op[i]) as usize,
+                    )
+                };
+                row.sort_unstable();
+            }
+        }
         // SAFETY: one slot per task.
         unsafe { *bp.at(c) = band };
     });
@@ -273,22 +358,79 @@ pub(crate) fn build_pairs(
     (offsets, jj, (band + 1).max(MIN_BLOCK))
 }
 
+/// What the search of one row needs.
+struct Rows<'a> {
+    grid: &'a CellGrid,
+    pos: &'a [DVec3],
+    radius: &'a [f64],
+    skin: f64,
+    frozen: &'a [bool],
+    active_cell: &'a [bool],
+    image: &'a MinImage,
+}
+
+impl Rows<'_> {
+    /// Call `g(j)` for every candidate partner j > i of row i.
+    #[inline(always)]
+    fn visit<const FROZEN: bool, const PERIODIC: bool>(&self, i: usize, g: &mut dyn FnMut(usize)) {
+        let (xi, ri) = (self.pos[i], self.radius[i]);
+        let mut near = |j: usize| {
+            let c = ri + self.radius[j] + self.skin;
+            let d = if PERIODIC {
+                self.image.image(xi - self.pos[j])
+            } else {
+                xi - self.pos[j]
+            };
+            if d.length_squared() < c * c {
+                g(j);
+            }
+        };
+        if FROZEN && self.frozen[i] {
+            let fr = self.frozen;
+            let cells = |c: usize| self.active_cell[c];
+            let only_active = |j: usize| {
+                if !fr[j] {
+                    near(j)
+                }
+            };
+            if PERIODIC {
+                self.grid.for_around(i, xi, cells, only_active)
+            } else {
+                self.grid.for_forward(i, xi, cells, only_active)
+            }
+        } else if PERIODIC {
+            self.grid.for_around(i, xi, |_| true, near)
+        } else {
+            self.grid.for_forward(i, xi, |_| true, near)
+        }
+    }
+}
+
+/// Dormant pair histories to bring back at a rebuild: the map by (smaller id, larger id), the
+/// particles' ids in the new order, and by id whether the particle woke since the last rebuild.
+pub(crate) struct Waking<'a> {
+    pub dormant: &'a BTreeMap<(u32, u32), History>,
+    pub ids: &'a [u32],
+    pub woken: &'a [bool],
+}
+
 /// Carry contact history over a rebuild: `perm[new] = old` maps new indices to old ones (the
 /// same particle identity), and each new pair (a, b) takes the history of the old pair of the same
-/// two particles, found in the old row of the smaller old index. Pairs that were not candidates
-/// before start open.
+/// two particles, found in the old row of the smaller old index, or, for a pair with a particle
+/// that woke, its dormant history. Pairs that were not candidates before start open.
 pub(crate) fn transfer_history(
     pool: Option<&ThreadPool>,
     perm: &[u32],
     old: &VerletList,
     offsets: &[u32],
     jj: &mut [u32],
+    waking: Option<&Waking>,
 ) -> Vec<History> {
     let n = perm.len();
     let mut hist = vec![History::ZERO; jj.len()];
     // the old list may hold fewer particles (particles were added since)
     let n_old = old.offsets.len().saturating_sub(1);
-    if old.hist.is_empty() || n_old == 0 {
+    if (old.hist.is_empty() || n_old == 0) && waking.is_none() {
         return hist;
     }
     let hp = SyncPtr::new(&mut hist);
@@ -299,22 +441,35 @@ pub(crate) fn transfer_history(
             let pa = perm[a];
             for k in offsets[a] as usize..offsets[a + 1] as usize {
                 // SAFETY: row a belongs to this task.
-                let pb = perm[(unsafe { *jp.at(k) } & PAIR_INDEX) as usize];
+                let b = (unsafe { *jp.at(k) } & PAIR_INDEX) as usize;
+                let pb = perm[b];
                 let (lo, hi) = if pa < pb { (pa, pb) } else { (pb, pa) };
-                if lo as usize >= n_old {
-                    continue;
+                if (lo as usize) < n_old {
+                    let (s, e) = (
+                        old.offsets[lo as usize] as usize,
+                        old.offsets[lo as usize + 1] as usize,
+                    );
+                    let row = &old.j[s..e];
+                    if let Ok(pos) = row.binary_search_by_key(&hi, |x| x & PAIR_INDEX) {
+                        if row[pos] & PAIR_ACTIVE != 0 {
+                            // SAFETY: slot k belongs to row a, which belongs to this task.
+                            unsafe {
+                                *hp.at(k) = old.hist[s + pos];
+                                *jp.at(k) |= PAIR_ACTIVE;
+                            }
+                            continue;
+                        }
+                    }
                 }
-                let (s, e) = (
-                    old.offsets[lo as usize] as usize,
-                    old.offsets[lo as usize + 1] as usize,
-                );
-                let row = &old.j[s..e];
-                if let Ok(pos) = row.binary_search_by_key(&hi, |x| x & PAIR_INDEX) {
-                    if row[pos] & PAIR_ACTIVE != 0 {
-                        // SAFETY: slot k belongs to row a, which belongs to this task.
-                        unsafe {
-                            *hp.at(k) = old.hist[s + pos];
-                            *jp.at(k) |= PAIR_ACTIVE;
+                if let Some(w) = waking {
+                    let (ia, ib) = (w.ids[a], w.ids[b]);
+                    if w.woken[ia as usize] || w.woken[ib as usize] {
+                        if let Some(h) = w.dormant.get(&(ia.min(ib), ia.max(ib))) {
+                            // SAFETY: as above.
+                            unsafe {
+                                *hp.at(k) = *h;
+                                *jp.at(k) |= PAIR_ACTIVE;
+                            }
                         }
                     }
                 }
@@ -350,7 +505,7 @@ mod tests {
         let perm = g.sort(&pos);
         let p: Vec<DVec3> = perm.iter().map(|&o| pos[o as usize]).collect();
         let r: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();
-        let (off, jj, block) = build_pairs(None, &g, &p, &r, skin);
+        let (off, jj, block) = build_pairs(None, &g, &p, &r, skin, None, &MinImage::default());
         let mut brute = Vec::new();
         for i in 0..n {
             for j in i + 1..n {
