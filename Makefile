@@ -2,6 +2,7 @@
 #   make demo   create .venv, build the package, run the paper's settings into demo-out/ (analytical,
 #               and one quick-scale DEM run)
 #   make test   create .venv, build the package, run cargo test and pytest
+#   make test-long  the checks that need many full scenario runs (minutes each; not in make test)
 #   make bench  throughput benchmarks (prints figures; not part of the tests)
 PY      ?= python3
 VENV    := .venv
@@ -10,7 +11,7 @@ STAMP   := $(VENV)/.discforce-installed
 DEMO    ?= demo-out
 RUST_SRC := $(shell find crates -name '*.rs' -o -name Cargo.toml 2>/dev/null) Cargo.toml pyproject.toml
 
-.PHONY: demo test test-rust test-python bench clean
+.PHONY: demo test test-rust test-python test-long bench clean
 
 $(VPY):
 	$(PY) -m venv $(VENV)
@@ -33,7 +34,12 @@ test-rust:
 	cargo test --release -p dem-geometry -p dem
 
 test-python: $(STAMP)
-	$(VPY) -m pytest -q
+	$(VPY) -m pytest -q -m "not long"
+
+# Checks that need many full scenario runs (the travelling window against no window at the quick
+# scale, twelve runs): about ten minutes on 2 cores, so not part of `make test` (CI's 20-minute budget).
+test-long: $(STAMP)
+	$(VPY) -m pytest -q -m long
 
 bench: $(STAMP)
 	$(VPY) benchmarks/analytical_speed.py

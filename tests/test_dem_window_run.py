@@ -130,11 +130,11 @@ def test_killed_windowed_run_resumes_to_the_same_summary(tmp_path, tiny_bed):
 FACTORS = (0.2, 0.199, 0.198, 0.201, 0.196, 0.197)  # time step factors: six realisations of each mode
 
 
-@pytest.mark.slow
+@pytest.mark.long  # make test-long: twelve quick runs
 def test_quick_scale_window_changes_no_steady_mean(tmp_path):
     """examples/paper/quick/sweep45-tilt0.toml with its own [window] (the default margins) against
     --window off on one quick bed, each run at six time step factors (0.2, 0.199, 0.198, 0.201, 0.196,
-    0.197): twelve quick runs, about six minutes on 2 free cores.
+    0.197): twelve quick runs, about six minutes on 2 free cores (ten on a busy machine).
 
     Why not one run of each, compared on their steady means with the standard errors from each
     record's autocorrelation, as first planned: a disc run is chaotic, and at this scale (30 mm

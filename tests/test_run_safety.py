@@ -171,7 +171,7 @@ def test_sigterm_checkpoints_and_the_resumed_run_is_bytewise_identical(tmp_path)
     done = subprocess.run(CLI + ["dem", "resume", str(run)], cwd=ROOT, env=_env(), capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0, done.stderr
-    from test_dem_resume import deterministic_summary  # summary.json but its timing (the wall time)
+    from test_dem_resume import deterministic_summary  # summary.json less its wall-clock timing
 
     assert deterministic_summary(run) == deterministic_summary(ref)
     for name in ("forces.csv", "furrow.csv"):

@@ -17,6 +17,7 @@ pub(crate) mod integrate;
 pub(crate) mod neighbour_grid;
 pub(crate) mod pairs;
 pub(crate) mod particles;
+pub(crate) mod periodic;
 pub(crate) mod rebuild;
 
 use crate::contact::PairCoeffs;
@@ -28,6 +29,7 @@ use dem_geometry::SurfacePoint;
 use glam::{DQuat, DVec3};
 use pairs::{batch_kernel, Batch, PairCtx};
 use particles::ChunkCtx;
+use periodic::MinImage;
 use rayon::ThreadPool;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -155,6 +157,8 @@ pub(crate) struct Pipeline {
     /// first body contact of each particle chunk (derived from the state's body contacts)
     pub bc_chunk: Vec<u32>,
     pub scratch: Scratch,
+    /// whether any particle is frozen (set at every rebuild and sync: freezing forces a rebuild)
+    pub any_frozen: bool,
     /// cached stability limit (f64 bits; NO_LIMIT when not computed)
     limit_cache: AtomicU64,
     threads: usize,
@@ -170,6 +174,7 @@ impl Pipeline {
             mass_factor: Vec::new(),
             bc_chunk: Vec::new(),
             scratch: Scratch::default(),
+            any_frozen: false,
             limit_cache: AtomicU64::new(NO_LIMIT),
             threads: 1,
             pool: None,
@@ -195,6 +200,7 @@ impl Pipeline {
             })
             .collect();
         self.mass_factor = state.materials.iter().map(|m| m.mass_factor()).collect();
+        self.any_frozen = state.particles.any_frozen();
         self.index_body_contacts(state);
         self.scratch
             .resize(state.particles.len().div_ceil(CHUNK), state.bodies.len());
@@ -315,13 +321,14 @@ impl Pipeline {
     pub fn step(&mut self, s: &mut State, dt: f64) -> DemResult<()> {
         let t0 = std::time::Instant::now();
         if Self::needs_rebuild(s) {
-            self.rebuild(s);
+            self.rebuild(s)?;
             self.times.rebuilds += 1;
         }
         let t1 = std::time::Instant::now();
         let n = s.particles.len();
         let step_no = s.step + 1;
         let nm = s.materials.len();
+        let image = MinImage::new(s.periodic, &s.domain);
         // 1. pair forces, coloured blocks
         if n > 0 {
             let nl = &mut s.contacts.pairs;
@@ -346,12 +353,17 @@ impl Pipeline {
                 n,
                 dt,
                 run: self.scratch.kernel,
+                image,
             };
             for colour in 0..2 {
                 let count = (nblocks + 1 - colour) / 2;
                 // SAFETY: all blocks of one call have the same parity (see PairCtx::block).
                 for_each(self.pool.as_ref(), count, |k| unsafe {
-                    ctx.block(2 * k + colour, colour == 0)
+                    if image.any() {
+                        ctx.block::<true>(2 * k + colour, colour == 0)
+                    } else {
+                        ctx.block::<false>(2 * k + colour, colour == 0)
+                    }
                 });
             }
         }
@@ -368,6 +380,7 @@ impl Pipeline {
             let ctx = ChunkCtx {
                 mat: &p.mat,
                 frozen: &p.frozen,
+                any_frozen: self.any_frozen,
                 radius: &p.radius,
                 pos: SyncPtr::new(&mut p.pos),
                 vel: SyncPtr::new(&mut p.vel),
@@ -383,8 +396,18 @@ impl Pipeline {
                 coeffs: &self.coeffs,
                 nm,
                 gravity: s.gravity,
-                dmin: s.domain.min,
-                dmax: s.domain.max,
+                // a periodic axis has no faces to leave through: positions wrap instead
+                dmin: DVec3::select(
+                    glam::BVec3::from(image.axes()),
+                    DVec3::NEG_INFINITY,
+                    s.domain.min,
+                ),
+                dmax: DVec3::select(
+                    glam::BVec3::from(image.axes()),
+                    DVec3::INFINITY,
+                    s.domain.max,
+                ),
+                image,
                 vmax2: cfg.max_speed * cfg.max_speed,
                 dt,
                 n,

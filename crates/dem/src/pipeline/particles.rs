@@ -13,6 +13,8 @@ use glam::DVec3;
 pub(crate) struct ChunkCtx<'a> {
     pub mat: &'a [u16],
     pub frozen: &'a [bool],
+    /// whether any particle is frozen (else the integration loop skips the test)
+    pub any_frozen: bool,
     pub radius: &'a [f64],
     pub pos: SyncPtr<DVec3>,
     pub vel: SyncPtr<DVec3>,
@@ -30,6 +32,8 @@ pub(crate) struct ChunkCtx<'a> {
     pub gravity: DVec3,
     pub dmin: DVec3,
     pub dmax: DVec3,
+    /// positions wrap back into the period along the periodic axes
+    pub image: super::periodic::MinImage,
     pub vmax2: f64,
     pub dt: f64,
     pub n: usize,
