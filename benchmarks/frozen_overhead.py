@@ -5,8 +5,10 @@ its builder and cached bed). First every particle is stepped (the reference rate
 ``--active`` fraction nearest to the middle of the surface (a box-shaped region, as a travelling
 window is) are frozen and the same number of steps is timed again. Printed: particle-steps of active
 particles per second in both cases and their ratio. A ratio of 1 would mean that frozen particles cost
-nothing; below 1, the work that still scales with all particles (neighbour rebuilds, per-particle
-loops) shows. The paper's bin with its window is about 5 % active (20,000 of 359,000).
+nothing; below 1 shows the contacts of the active particles with the frozen ones around them (computed:
+they are the window's wall, and a small active box has many per particle) and the work that still
+runs over every particle (the pair loop's rows, neighbour rebuilds). The paper's bin with its window is
+about 5 % active (20,000 of 359,000), in a box whose wall is a smaller share than here.
 
     python benchmarks/frozen_overhead.py [--threads 2] [--steps 1000] [--active 0.05 0.2] [--json]
 """
