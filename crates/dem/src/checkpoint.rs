@@ -1,11 +1,11 @@
 //! Checkpoints: a versioned, checksummed file holding the whole [`State`] of a [`World`], bodies'
 //! shapes included.
 //!
-//! # Format (version 2)
+//! # Format (version 3)
 //! ```text
 //! offset  size  content
 //! 0       8     magic b"DEMCKPT\0"
-//! 8       4     format version, u32 little-endian (= 2)
+//! 8       4     format version, u32 little-endian (= 3)
 //! 12      8     payload length in bytes, u64 little-endian
 //! 20      8     FNV-1a 64 checksum of the payload, u64 little-endian
 //! 28      ...   payload: (engine version, state) in postcard's serde format
@@ -31,8 +31,13 @@ use std::path::Path;
 
 /// Magic bytes at the start of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"DEMCKPT\0";
-/// Current format version (1: the hand-written layout of engine 0.1, no longer read).
-pub const FORMAT_VERSION: u32 = 2;
+/// Current format version. 1: the hand-written layout of engine 0.1, no longer read. 2: the postcard
+/// payload before periodic boundaries and frozen particles were added to the state; written until
+/// engine 0.3 with either layout, so it is read when it decodes as today's and refused with a
+/// message saying so when it does not. 3: today's state.
+pub const FORMAT_VERSION: u32 = 3;
+/// The oldest version read.
+const OLDEST_READ: u32 = 2;
 const HEADER: usize = 28;
 
 fn bad(s: impl Into<String>) -> DemError {
@@ -67,9 +72,9 @@ pub fn decode(bytes: &[u8]) -> DemResult<State> {
         return Err(bad("not a dem checkpoint (magic bytes)"));
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-    if version != FORMAT_VERSION {
+    if !(OLDEST_READ..=FORMAT_VERSION).contains(&version) {
         return Err(bad(format!(
-            "format version {version}, this engine reads {FORMAT_VERSION}"
+            "format version {version}, this engine reads {OLDEST_READ} to {FORMAT_VERSION}"
         )));
     }
     let len = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
@@ -85,7 +90,16 @@ pub fn decode(bytes: &[u8]) -> DemResult<State> {
         return Err(bad("checksum mismatch (corrupted file)"));
     }
     let ((_engine, state), rest): ((String, State), _) =
-        postcard::take_from_bytes(payload).map_err(|e| bad(format!("payload: {e}")))?;
+        postcard::take_from_bytes(payload).map_err(|e| {
+            if version < FORMAT_VERSION {
+                bad(format!(
+                    "format version {version} written by an engine before periodic boundaries and \
+                     frozen particles ({e}): this engine cannot read it; prepare the bed or run again"
+                ))
+            } else {
+                bad(format!("payload: {e}"))
+            }
+        })?;
     if !rest.is_empty() {
         return Err(bad(format!("{} bytes left after the payload", rest.len())));
     }

@@ -32,6 +32,7 @@ use particles::ChunkCtx;
 use periodic::MinImage;
 use rayon::ThreadPool;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// Particles per chunk of the per-particle pass (fixed, so results do not depend on threads).
 pub(crate) const CHUNK: usize = 512;
@@ -162,7 +163,8 @@ pub(crate) struct Pipeline {
     /// cached stability limit (f64 bits; NO_LIMIT when not computed)
     limit_cache: AtomicU64,
     threads: usize,
-    pool: Option<ThreadPool>,
+    /// shared so that a batch of steps can enter it once ([`Pipeline::steps`])
+    pool: Option<Arc<ThreadPool>>,
     pub times: PhaseTimes,
 }
 
@@ -229,14 +231,14 @@ impl Pipeline {
         self.pool = if n == 1 {
             None
         } else {
-            Some(
+            Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
                     .build()
                     .map_err(|e| {
                         DemError::invalid("threads", n, format!("a pool could be built ({e})"))
                     })?,
-            )
+            ))
         };
         self.threads = n;
         Ok(())
@@ -247,7 +249,24 @@ impl Pipeline {
     }
 
     pub fn pool(&self) -> Option<&ThreadPool> {
-        self.pool.as_ref()
+        self.pool.as_deref()
+    }
+
+    /// `n` steps of length dt, entering the thread pool once for all of them: every parallel loop
+    /// inside then runs on the pool's own threads, where entering the pool again costs nothing
+    /// (a worker runs the loop in place). Entering it from outside once per loop cost about a
+    /// quarter of a real run's wall time in hand-offs between threads.
+    pub fn steps(&mut self, s: &mut State, dt: f64, n: u64) -> DemResult<()> {
+        let run = |pipe: &mut Pipeline, s: &mut State| -> DemResult<()> {
+            for _ in 0..n {
+                pipe.step(s, dt)?;
+            }
+            Ok(())
+        };
+        match self.pool.clone() {
+            None => run(self, s),
+            Some(pool) => pool.install(|| run(self, s)),
+        }
     }
 
     /// Bytes held by the workspace's per-particle buffers.
@@ -358,7 +377,7 @@ impl Pipeline {
             for colour in 0..2 {
                 let count = (nblocks + 1 - colour) / 2;
                 // SAFETY: all blocks of one call have the same parity (see PairCtx::block).
-                for_each(self.pool.as_ref(), count, |k| unsafe {
+                for_each(self.pool(), count, |k| unsafe {
                     if image.any() {
                         ctx.block::<true>(2 * k + colour, colour == 0)
                     } else {
@@ -420,7 +439,7 @@ impl Pipeline {
             };
             // SAFETY: chunk c touches particles [c CHUNK, (c+1) CHUNK), its own body contacts and
             // its own output slots only.
-            for_each(self.pool.as_ref(), nch, |c| unsafe { ctx.chunk(c) });
+            for_each(self.pool(), nch, |c| unsafe { ctx.chunk(c) });
         }
         let t3 = std::time::Instant::now();
         // 3. reduce in chunk order

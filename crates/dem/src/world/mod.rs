@@ -462,10 +462,15 @@ impl World {
         if dt > limit {
             return Err(DemError::UnstableTimeStep { dt, limit });
         }
-        for k in 0..n {
-            self.pipe.step(&mut self.state, dt)?;
-            if every > 0 && (k + 1) % every == 0 && !progress(self.state.step) {
-                return Ok(k + 1);
+        // batches of `every` steps, so that the progress callback runs on the caller's thread
+        let batch = if every > 0 { every } else { n.max(1) };
+        let mut done = 0;
+        while done < n {
+            let k = batch.min(n - done);
+            self.pipe.steps(&mut self.state, dt, k)?;
+            done += k;
+            if k == batch && every > 0 && !progress(self.state.step) {
+                return Ok(done);
             }
         }
         Ok(n)

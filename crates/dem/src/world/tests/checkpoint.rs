@@ -93,6 +93,25 @@ fn corrupted_checkpoint_is_rejected() {
         Err(DemError::BadCheckpoint(m)) => assert!(m.contains("format version 1"), "{m}"),
         other => panic!("{other:?}"),
     }
+    // version 2 with today's layout is read; a version-2 payload of the layout before periodic
+    // boundaries (here: a payload cut short, with length and checksum made consistent) is
+    // refused with a message that says why
+    let mut v2 = good.clone();
+    v2[8..12].copy_from_slice(&2u32.to_le_bytes());
+    std::fs::write(&bad_path, &v2).unwrap();
+    w.load_checkpoint(&bad_path).unwrap();
+    let mut short = v2[..v2.len() - 40].to_vec();
+    let payload_len = (short.len() - 28) as u64;
+    short[12..20].copy_from_slice(&payload_len.to_le_bytes());
+    let sum = crate::hash::fnv1a64(&short[28..]);
+    short[20..28].copy_from_slice(&sum.to_le_bytes());
+    std::fs::write(&bad_path, &short).unwrap();
+    match w.load_checkpoint(&bad_path) {
+        Err(DemError::BadCheckpoint(m)) => {
+            assert!(m.contains("before periodic boundaries"), "{m}")
+        }
+        other => panic!("{other:?}"),
+    }
     // a world with other bodies and materials becomes the checkpoint's world, shapes included
     let mut other = world1(
         PairParams::default(),
