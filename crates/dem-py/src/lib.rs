@@ -330,6 +330,13 @@ impl World {
     fn set_periodic(&mut self, x: bool, y: bool) {
         self.inner.set_periodic(x, y)
     }
+    /// Replace the world by nx x ny copies of itself side by side, every contact's history
+    /// carried across the seams as inside: a periodic bed tile becomes a seam-free bed. Copy
+    /// (i, j) holds particle id `id + (i ny + j) n_ids`; an axis with more than one copy must be
+    /// periodic; bodies are kept as they are.
+    fn tile(&mut self, nx: u32, ny: u32) -> PyResult<()> {
+        self.inner.tile(nx, ny).map_err(to_py)
+    }
     /// (x, y): which axes are periodic.
     #[getter]
     fn periodic(&self) -> (bool, bool) {

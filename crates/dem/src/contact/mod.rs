@@ -38,6 +38,26 @@ impl History {
     pub fn is_zero(&self) -> bool {
         self.u0 == 0.0 && self.ut == DVec3::ZERO
     }
+    /// The history seen from the other particle of a pair: U_0 is symmetric, U_t (the tangential
+    /// displacement of the first particle relative to the second) changes sign.
+    #[inline(always)]
+    pub fn reversed(self) -> History {
+        History {
+            u0: self.u0,
+            ut: -self.ut,
+        }
+    }
+
+    /// The history of a pair listed as (row, partner), from (`row_first` = true) or to the
+    /// orientation in which the row is the pair's first particle.
+    #[inline(always)]
+    pub fn oriented(self, row_first: bool) -> History {
+        if row_first {
+            self
+        } else {
+            self.reversed()
+        }
+    }
 }
 
 /// Coefficients of one material pair, precomputed from [`PairParams`] and the two yield strengths.

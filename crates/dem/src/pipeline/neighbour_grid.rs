@@ -417,7 +417,9 @@ pub(crate) struct Waking<'a> {
 /// Carry contact history over a rebuild: `perm[new] = old` maps new indices to old ones (the
 /// same particle identity), and each new pair (a, b) takes the history of the old pair of the same
 /// two particles, found in the old row of the smaller old index, or, for a pair with a particle
-/// that woke, its dormant history. Pairs that were not candidates before start open.
+/// that woke, its dormant history. Pairs that were not candidates before start open. A pair whose
+/// row particle changed (the sort put the other particle first) takes U_t with its sign changed:
+/// U_t is the displacement of the row particle relative to its partner.
 pub(crate) fn transfer_history(
     pool: Option<&ThreadPool>,
     perm: &[u32],
@@ -453,8 +455,10 @@ pub(crate) fn transfer_history(
                     if let Ok(pos) = row.binary_search_by_key(&hi, |x| x & PAIR_INDEX) {
                         if row[pos] & PAIR_ACTIVE != 0 {
                             // SAFETY: slot k belongs to row a, which belongs to this task.
+                            // The old row was a's particle when pa < pb; otherwise the pair
+                            // turned round and U_t changes sign.
                             unsafe {
-                                *hp.at(k) = old.hist[s + pos];
+                                *hp.at(k) = old.hist[s + pos].oriented(pa < pb);
                                 *jp.at(k) |= PAIR_ACTIVE;
                             }
                             continue;
@@ -465,9 +469,10 @@ pub(crate) fn transfer_history(
                     let (ia, ib) = (w.ids[a], w.ids[b]);
                     if w.woken[ia as usize] || w.woken[ib as usize] {
                         if let Some(h) = w.dormant.get(&(ia.min(ib), ia.max(ib))) {
-                            // SAFETY: as above.
+                            // SAFETY: as above. Dormant histories are kept with the smaller
+                            // id as the first particle.
                             unsafe {
-                                *hp.at(k) = *h;
+                                *hp.at(k) = h.oriented(ia < ib);
                                 *jp.at(k) |= PAIR_ACTIVE;
                             }
                         }
@@ -488,6 +493,31 @@ mod tests {
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A pair that the sort turns round (its other particle now comes first) keeps U_0 and takes
+    /// U_t with its sign changed: U_t is the row particle's displacement relative to its partner,
+    /// so the tangential force on each particle is the same before and after the rebuild.
+    #[test]
+    fn history_turns_round_with_the_pair() {
+        let h = History {
+            u0: 1e-4,
+            ut: DVec3::new(2e-5, -1e-5, 3e-6),
+        };
+        let old = VerletList {
+            offsets: vec![0, 1, 1],
+            j: vec![1 | PAIR_ACTIVE],
+            hist: vec![h],
+            block: 2,
+            ..VerletList::default()
+        };
+        // the same order: unchanged; the order swapped (new 0 = old 1): U_t reversed
+        for (perm, want) in [([0u32, 1], h), ([1u32, 0], h.reversed())] {
+            let mut jj = vec![1u32];
+            let got = transfer_history(None, &perm, &old, &[0, 1, 1], &mut jj, None);
+            assert_eq!(got, vec![want], "perm {perm:?}");
+            assert_ne!(jj[0] & PAIR_ACTIVE, 0);
+        }
     }
 
     /// The Verlet list equals the brute-force list of pairs within the cutoff, rows sorted.

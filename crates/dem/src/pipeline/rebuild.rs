@@ -142,7 +142,8 @@ impl Pipeline {
                             && frozen_by_id[jd as usize]
                             && !old.hist[k].is_zero()
                         {
-                            dormant.insert((ii.min(jd), ii.max(jd)), old.hist[k]);
+                            // kept with the smaller id as the first particle
+                            dormant.insert((ii.min(jd), ii.max(jd)), old.hist[k].oriented(ii < jd));
                         }
                     }
                 }

@@ -76,7 +76,8 @@ pub(crate) struct Contacts {
     /// the lists are out of date (particles or bodies were added, moved, frozen or woken by hand):
     /// rebuild before the next step
     pub stale: bool,
-    /// history of the closed contacts between two frozen particles, by (smaller id, larger id)
+    /// history of the closed contacts between two frozen particles, by (smaller id, larger id),
+    /// oriented with the smaller id as the first particle (U_t its displacement)
     pub dormant_pairs: BTreeMap<(u32, u32), History>,
     /// history of the closed contacts between a frozen particle and a fixed body, by
     /// (particle id, body, feature)

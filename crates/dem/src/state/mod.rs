@@ -13,6 +13,7 @@ pub mod body;
 pub mod contacts;
 pub mod material;
 pub mod particles;
+mod tiling;
 
 use crate::error::{DemError, DemResult};
 use body::Body;

@@ -334,6 +334,17 @@ impl World {
         }
     }
 
+    /// Replace the world by `nx` x `ny` copies of itself side by side along x and y, every
+    /// contact's history carried across the seams as inside (see `state::tiling`): a periodic bed
+    /// tile becomes a seam-free bed `nx` times as long and `ny` times as wide. Copy (i, j) holds
+    /// particle id `id + (i ny + j) n_ids` (n_ids: the ids handed out before). An axis with more
+    /// than one copy must be periodic. Bodies are kept as they are.
+    pub fn tile(&mut self, nx: u32, ny: u32) -> DemResult<()> {
+        self.state = self.state.tiled(nx, ny)?;
+        self.pipe.sync(&self.state);
+        Ok(())
+    }
+
     /// Periodic axes (x, y).
     pub fn periodic(&self) -> (bool, bool) {
         (self.state.periodic.x, self.state.periodic.y)

@@ -12,6 +12,7 @@ mod contact_law;
 mod frozen;
 mod golden;
 mod periodic;
+mod tiling;
 
 /// A fixed plane through `point` with unit normal `normal` (pointing into the particles).
 pub(crate) fn plane(point: DVec3, normal: DVec3, material: u16) -> Body {
