@@ -46,7 +46,7 @@ from discforce.config.schema import (
 
 __all__ = [
     "Material", "SoilMaterial", "SteelMaterial", "PairParams", "SoilSoil", "SoilSteel", "ContactParams",
-    "MonoPsd", "TablePsd", "Psd", "BedStages", "BedConfig",
+    "MonoPsd", "TablePsd", "Psd", "BedStages", "BedTile", "BedConfig",
     "PrescribedRotation", "FreeRotation", "Rotation", "SteadyCriteria", "TravellingWindow", "DiscRunConfig",
     "HeapFit", "ReposeConfig", "Scenario", "load_scenario", "scenario_from_dict",
     "defaults_table", "disc_mass", "disc_axle_inertia",
@@ -271,6 +271,20 @@ class BedStages(Model):
     relax_time_max: Time() = _param("1 s", "Longest relaxation after the release.", "choice")
 
 
+class BedTile(Model):
+    """A bed made as one periodic tile and copied (:meth:`discforce.dem.World.tile`).
+
+    The bin's footprint is cut into ``nx`` x ``ny`` equal tiles; one tile, periodic along x and y (no
+    side walls: its particles across each face touch those of the opposite face), is filled, settled,
+    compacted and relaxed like a whole bed, then copied side by side with every contact's history, the
+    plastic overlaps included, carried across the seams. The bed costs one tile's preparation, and it is
+    periodic along x and y (a disc run on it meets no side or end walls: the bin continues as soil).
+    """
+
+    nx: Count(1) = _param(1, "Copies along the travel (x); the tile is bin_length / nx long.", "choice")
+    ny: Count(1) = _param(1, "Copies across (y); the tile is bin_width / ny wide.", "choice")
+
+
 class BedConfig(Model):
     """A soil bin bed (DEM spec, scenario 1): one bed serves many disc runs.
 
@@ -296,6 +310,9 @@ class BedConfig(Model):
                                              "bed; must be below the solid density.", f"{S23}, dry basis")
     stages: BedStages = _section(BedStages, "Preparation stages.")
     seed: Count(0) = _param(1, "Seed of the random insertion.", "choice")
+    tile: BedTile | None = _param(
+        None, "Make the bed as one periodic tile copied nx x ny times ({nx, ny}); none: the whole bin with "
+        "walls.", "choice")
     time_step: Time(0.0, 1e-2) | None = _param(
         None, "dt (s); none: f sqrt(m_eq,min / K2,max) from the stiffest pair.", SPEC)
     time_step_factor: Number(0.0, 1.0, lo_open=True) = _param(0.2, "f of the automatic time step.", SPEC)
@@ -308,6 +325,21 @@ class BedConfig(Model):
         dims = [info.data.get(k) for k in ("bin_length", "bin_width", "bin_depth")]
         if all(d is not None for d in dims) and 2.0 * max(v.radii) >= min(dims):
             raise ValueError(f"largest particle diameter {2 * max(v.radii):g} m does not fit the bin")
+        return v
+
+    @field_validator("tile")
+    @classmethod
+    def _tile_fits(cls, v, info):
+        psd = info.data.get("psd")
+        if v is None or psd is None:
+            return v
+        # the engine's periodic neighbour grid needs 3 cells of 2 r_max + skin (skin 0.15 r_min) per period
+        need = 3.0 * (2.0 * max(psd.radii) + 0.15 * min(psd.radii))
+        for n, key, name in ((v.nx, "bin_length", "nx"), (v.ny, "bin_width", "ny")):
+            side = info.data.get(key)
+            if side is not None and side / n < need:
+                raise ValueError(f"{name} = {n}: the tile's {key} / {name} = {side / n:.4g} m must be at least "
+                                 f"3 (2 r_max + skin) = {need:.4g} m, so {name} <= {int(side // need)}")
         return v
 
     @field_validator("bulk_density")
@@ -328,6 +360,17 @@ class BedConfig(Model):
     def particle_mass(self) -> float:
         """Total particle mass (kg): rho_b times the bin volume."""
         return self.bulk_density * self.bin_length * self.bin_width * self.bin_depth
+
+    @property
+    def copies(self) -> tuple[int, int]:
+        """(nx, ny) of the tile; (1, 1) without one."""
+        return (1, 1) if self.tile is None else (int(self.tile.nx), int(self.tile.ny))
+
+    @property
+    def prepared_footprint(self) -> tuple[float, float]:
+        """(length, width) of what is filled and compacted: the tile, or the whole bin."""
+        nx, ny = self.copies
+        return self.bin_length / nx, self.bin_width / ny
 
     @property
     def particle_count(self) -> int:

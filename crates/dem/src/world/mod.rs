@@ -339,8 +339,16 @@ impl World {
     /// tile becomes a seam-free bed `nx` times as long and `ny` times as wide. Copy (i, j) holds
     /// particle id `id + (i ny + j) n_ids` (n_ids: the ids handed out before). An axis with more
     /// than one copy must be periodic. Bodies are kept as they are.
+    /// The lists are rebuilt at once, so that the copies' contacts are known (`contacts`, a
+    /// checkpoint) before the first step; on an error the world is left as it was.
     pub fn tile(&mut self, nx: u32, ny: u32) -> DemResult<()> {
-        self.state = self.state.tiled(nx, ny)?;
+        let mut tiled = self.state.tiled(nx, ny)?;
+        self.pipe.sync(&tiled);
+        if let Err(e) = self.pipe.rebuild(&mut tiled) {
+            self.pipe.sync(&self.state);
+            return Err(e);
+        }
+        self.state = tiled;
         self.pipe.sync(&self.state);
         Ok(())
     }

@@ -63,7 +63,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -84,7 +84,9 @@ __all__ = [
 
 BIN, PLATE = 0, 1  # body indices in every bed world (a disc run adds the disc as body 2)
 PLATE_MATERIAL = 2  # steel without adhesion to the soil, for the compaction plate only (module notes)
-BED_STAGES = ("settle", "compact", "hold", "release", "relax")
+BED_STAGES = ("settle", "compact", "hold", "release", "relax", "tile")
+TILE_REPORT_KEYS = ("particles", "bulk_density_kg_m3", "coordination_number", "surface_height_m",
+                    "surface_roughness_m")
 DECISION_INTERVAL = 1e-3  # s of simulated time between stage decisions (choice: 0.1 mm of plate travel)
 MIN_RELAX_TIME = 0.02  # s, shortest relaxation after the release (choice: twenty decision boundaries)
 DENSITY_TOLERANCE = 0.003  # a bed this far below the target after relaxing is compacted again (choice)
@@ -129,15 +131,18 @@ def sample_radii(psd, mass: float, density: float, rng: np.random.Generator) -> 
 
 
 def random_positions(radii: np.ndarray, length: float, width: float, floor_z: float, solid_fraction: float,
-                     rng: np.random.Generator, max_tries: int = 1000) -> tuple[np.ndarray, float]:
+                     rng: np.random.Generator, max_tries: int = 1000, *,
+                     periodic: bool = False) -> tuple[np.ndarray, float]:
     """Centres of a random, non-overlapping fill of the box [0, L] x [0, W] above ``floor_z``, and its top.
 
     Random sequential insertion, largest particles first: the fill box is as high as makes the solid
     fraction ``solid_fraction`` (at most 0.6; random sequential insertion of equal spheres jams near
     0.38, so 0.3, the default, inserts quickly), each particle is tried at uniform random positions
     (kept a gap of :data:`FILL_GAP` largest radii off the walls and the other particles) until one is
-    free. A cell grid of one largest diameter finds the neighbours. Should a particle find no place in
-    ``max_tries`` tries, the box grows by one layer of particles and the insertion goes on.
+    free. A cell grid of at least one largest diameter finds the neighbours. Should a particle find no
+    place in ``max_tries`` tries, the box grows by one layer of particles and the insertion goes on.
+    ``periodic``: x and y are periodic (a bed tile): no walls there, centres anywhere in [0, L) x [0, W),
+    and gaps measured to the nearest image.
     """
     r = np.asarray(radii, dtype=float)
     n = r.size
@@ -148,31 +153,43 @@ def random_positions(radii: np.ndarray, length: float, width: float, floor_z: fl
     if length <= 2.0 * (r_max + gap) or width <= 2.0 * (r_max + gap):
         raise ConfigError("bed.psd", r_max, "the largest particle does not fit the bin")
     cell = 2.0 * r_max + gap
+    # along a periodic axis the cells divide the period exactly (each at least `cell` wide)
+    ncx, ncy = max(1, int(length // cell)), max(1, int(width // cell))
+    cx, cy = (length / ncx, width / ncy) if periodic else (cell, cell)
+    period = np.array([length, width, 0.0])
     grid: dict[tuple[int, int, int], list[int]] = {}
     pos = np.empty((n, 3))
     order = np.argsort(-r, kind="stable")
+
+    def neighbour_cells(key):
+        if not periodic:
+            return [(key[0] + dx, key[1] + dy, key[2] + dz)
+                    for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
+        return list(dict.fromkeys(((key[0] + dx) % ncx, (key[1] + dy) % ncy, key[2] + dz)
+                                  for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)))
+
     for i in order:
         ri = float(r[i])
-        lo = np.array([ri + gap, ri + gap, floor_z + ri + gap])
+        side = 0.0 if periodic else ri + gap
+        lo = np.array([side, side, floor_z + ri + gap])
         placed = False
         while not placed:
-            hi = np.array([length - ri - gap, width - ri - gap, floor_z + height - ri - gap])
+            hi = np.array([length - side, width - side, floor_z + height - ri - gap])
             cand = lo + rng.random((max_tries, 3)) * np.maximum(hi - lo, 0.0)
+            if periodic:
+                cand[:, :2] %= period[:2]
             for c in cand:
-                key = (int(c[0] // cell), int(c[1] // cell), int(c[2] // cell))
+                key = (min(int(c[0] // cx), ncx - 1) if periodic else int(c[0] // cx),
+                       min(int(c[1] // cy), ncy - 1) if periodic else int(c[1] // cy), int(c[2] // cell))
                 ok = True
-                for dx in (-1, 0, 1):
-                    for dy in (-1, 0, 1):
-                        for dz in (-1, 0, 1):
-                            for j in grid.get((key[0] + dx, key[1] + dy, key[2] + dz), ()):
-                                d = c - pos[j]
-                                lim = ri + r[j] + gap
-                                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < lim * lim:
-                                    ok = False
-                                    break
-                            if not ok:
-                                break
-                        if not ok:
+                for nb in neighbour_cells(key):
+                    for j in grid.get(nb, ()):
+                        d = c - pos[j]
+                        if periodic:
+                            d[:2] -= period[:2] * np.round(d[:2] / period[:2])
+                        lim = ri + r[j] + gap
+                        if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < lim * lim:
+                            ok = False
                             break
                     if not ok:
                         break
@@ -207,17 +224,30 @@ class BedLayout:
     domain_max: tuple[float, float, float]
     fill_top: float
     r_max: float
+    periodic: bool = False  # periodic along x and y (a tiled bed, or its tile): a floor, no side walls
 
     @classmethod
     def for_bed(cls, cfg: BedConfig, fill_top: float, r_max: float) -> "BedLayout":
-        L, W, D = cfg.bin_length, cfg.bin_width, cfg.bin_depth
+        """The layout of what is prepared: the whole bin, or with a ``tile`` the periodic tile."""
+        (L, W), D = cfg.prepared_footprint, cfg.bin_depth
+        periodic = cfg.tile is not None
         wall_top = max(fill_top + 2.0 * r_max, D)  # walls at least a bin depth above the surface (throw)
         over = max(4.0 * r_max, 0.05)
         plate_half = (0.5 * L + over, 0.5 * W + over, max(2.0 * r_max, 0.01))
         park_z = wall_top + 4.0 * r_max + plate_half[2]
         pad = max(0.25, 4.0 * r_max)
-        return cls(L, W, D, wall_top, plate_half, park_z, (-pad, -pad, -D - pad),
-                   (L + pad, W + pad, park_z + plate_half[2] + 1.0), fill_top, r_max)
+        # along a periodic axis the domain is the period itself
+        lo_xy, hi_xy = (0.0, (L, W)) if periodic else (-pad, (L + pad, W + pad))
+        return cls(L, W, D, wall_top, plate_half, park_z, (lo_xy, lo_xy, -D - pad),
+                   (hi_xy[0], hi_xy[1], park_z + plate_half[2] + 1.0), fill_top, r_max, periodic)
+
+    def tiled(self, nx: int, ny: int) -> "BedLayout":
+        """The layout of ``nx`` x ``ny`` copies of this periodic tile (the bodies stay the tile's: the floor
+        is a plane, the parked plate is not used again)."""
+        if not self.periodic:
+            raise ValueError("only a periodic layout can be tiled")
+        L, W = nx * self.length, ny * self.width
+        return replace(self, length=L, width=W, domain_max=(L, W, self.domain_max[2]))
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -234,6 +264,9 @@ class BedLayout:
         return self.length * self.width
 
     def container(self) -> tuple[Shape, tuple[float, float, float]]:
+        """Body 0: the bin (floor and walls), or for a periodic layout the floor plane alone."""
+        if self.periodic:
+            return Shape.plane((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), (0.5 * self.length, 0.5 * self.width, -self.depth)
         h = 0.5 * (self.wall_top + self.depth)
         return (Shape.container((0.5 * self.length, 0.5 * self.width, h), True),
                 (0.5 * self.length, 0.5 * self.width, -self.depth + h))
@@ -253,7 +286,8 @@ class BedLayout:
         L, W, z0, z1 = self.length, self.width, -self.depth, self.wall_top
         v = np.array([[0, 0, z0], [L, 0, z0], [L, W, z0], [0, W, z0], [0, 0, z1], [L, 0, z1], [L, W, z1],
                       [0, W, z1]], dtype=float)
-        quads = [(0, 1, 2, 3), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+        quads = [(0, 1, 2, 3)] if self.periodic else [(0, 1, 2, 3), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6),
+                                                       (3, 0, 4, 7)]
         tri = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], dtype=np.int64)
         return v, tri
 
@@ -262,7 +296,10 @@ class BedLayout:
 
 
 def central_region(layout: BedLayout) -> tuple[tuple[float, float], tuple[float, float]]:
-    """(x range, y range) of the bin without a band of one largest diameter along the walls."""
+    """(x range, y range) of the bin without a band of one largest diameter along the walls (a periodic
+    layout has no walls: all of it)."""
+    if layout.periodic:
+        return (0.0, layout.length), (0.0, layout.width)
     mx = min(2.0 * layout.r_max, 0.25 * layout.length)
     my = min(2.0 * layout.r_max, 0.25 * layout.width)
     return (mx, layout.length - mx), (my, layout.width - my)
@@ -360,11 +397,15 @@ def bed_world(cfg: BedConfig, layout: BedLayout) -> World:
 def new_bed_world(cfg: BedConfig) -> tuple[World, BedLayout, RunState]:
     """A world with the bin, the parked plate and the fill (stage Fill), and the state to settle it."""
     rng = np.random.default_rng(cfg.seed)
-    radii = sample_radii(cfg.psd, cfg.particle_mass, cfg.contact.soil.density, rng)
-    pos, top = random_positions(radii, cfg.bin_length, cfg.bin_width, -cfg.bin_depth,
-                                 cfg.stages.fill_solid_fraction, rng)
+    nx, ny = cfg.copies
+    (L, W), periodic = cfg.prepared_footprint, cfg.tile is not None
+    radii = sample_radii(cfg.psd, cfg.particle_mass / (nx * ny), cfg.contact.soil.density, rng)
+    pos, top = random_positions(radii, L, W, -cfg.bin_depth, cfg.stages.fill_solid_fraction, rng,
+                                periodic=periodic)
     layout = BedLayout.for_bed(cfg, top, float(radii.max()))
     world = bed_world(cfg, layout)
+    if periodic:
+        world.set_periodic(True, True)
     shape, where = layout.container()
     world.add_body(shape, where, (1.0, 0.0, 0.0, 0.0), STEEL, {"kind": "fixed"})
     world.add_body(layout.plate(), layout.park_position(), (1.0, 0.0, 0.0, 0.0), PLATE_MATERIAL,
@@ -408,8 +449,9 @@ def _at_rest(world: World, cfg: BedConfig) -> bool:
     return rms_speed(world) < cfg.stages.rest_speed
 
 
-def continue_bed(runner: Runner, cfg: BedConfig, layout: BedLayout) -> None:
-    """Run (or continue, after a resume) the bed stages until the state's stage is ``bed-done``."""
+def continue_bed(runner: Runner, cfg: BedConfig, layout: BedLayout) -> BedLayout:
+    """Run (or continue, after a resume) the bed stages until the state's stage is ``bed-done``; the
+    bed's layout (a tiled bed's differs from its tile's)."""
     w = runner.world
     dt = float(runner.state.data["time_step_s"])
     chunk = _steps(DECISION_INTERVAL, dt)
@@ -484,7 +526,17 @@ def continue_bed(runner: Runner, cfg: BedConfig, layout: BedLayout) -> None:
                 runner.next_stage("compact", t_relax_s=runner.state.done * dt, cycle=cycle + 1, aim_kg_m3=aim,
                                   after_release_kg_m3=history, n_max=_start_compaction(w, layout, cfg, dt))
             else:
-                runner.next_stage("bed-done", t_relax_s=runner.state.done * dt, after_release_kg_m3=history)
+                runner.next_stage("tile" if cfg.tile is not None else "bed-done", t_relax_s=runner.state.done * dt,
+                                  after_release_kg_m3=history)
+        elif stage == "tile":
+            # the relaxed tile, measured, then copied with its contacts' history (BedTile)
+            tile_report = bed_report(w, cfg, layout)
+            nx, ny = cfg.copies
+            w.tile(nx, ny)
+            layout = layout.tiled(nx, ny)
+            runner.next_stage("bed-done", layout=layout.as_dict(), tiles=[nx, ny],
+                              tile_report={k: tile_report[k] for k in TILE_REPORT_KEYS})
+    return BedLayout.from_dict(runner.state.data["layout"])
 
 
 # ---------------------------------------------------------------- saved beds
@@ -555,7 +607,7 @@ def finish_report(world: World, cfg: BedConfig, layout: BedLayout, state: RunSta
     rep = bed_report(world, cfg, layout)
     keys = ("t_settle_s", "t_compact_s", "t_release_s", "t_relax_s", "compact_density_kg_m3",
             "compact_plate_z_m", "compact_pressure_Pa", "compact_surface_m", "cycle", "aim_kg_m3",
-            "after_release_kg_m3")
+            "after_release_kg_m3", "tiles", "tile_report")
     rep["stages"] = {k: state.data[k] for k in keys if k in state.data}
     return rep
 
@@ -586,7 +638,7 @@ def prepare_bed(cfg: BedConfig, folder: str | Path | None = None, *, show: bool 
 
 def finish_bed(runner: Runner, cfg: BedConfig, layout: BedLayout, save_to: str | Path) -> Bed:
     """Continue the bed stages of a runner to the end, then report and save the bed."""
-    continue_bed(runner, cfg, layout)
+    layout = continue_bed(runner, cfg, layout)
     report = finish_report(runner.world, cfg, layout, runner.state)
     return save_bed(runner.world, cfg, layout, report, save_to)
 

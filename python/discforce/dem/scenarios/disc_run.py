@@ -549,7 +549,7 @@ def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner) -> dict[str, A
         stage = runner.state.stage
         if stage in BED_STAGES or stage == "bed-done":
             layout = BedLayout.from_dict(runner.state.data["layout"])
-            continue_bed(runner, cfg.bed, layout)
+            layout = continue_bed(runner, cfg.bed, layout)
             report = finish_report(runner.world, cfg.bed, layout, runner.state)
             bed = save_bed(runner.world, cfg.bed, layout, report, folder.bed)
             dt = _run_time_step(runner.world, cfg)
