@@ -84,6 +84,7 @@ def test_tiled_bed_is_the_tile_repeated_without_seams(tiled_bed):
     assert rep["coordination_number"] == pytest.approx(tile["coordination_number"], rel=1e-9)
     assert rep["bulk_density_kg_m3"] == pytest.approx(tile["bulk_density_kg_m3"], rel=2e-3)
     assert abs(rep["relative_error"]) < 0.01  # the bed's 1 % target
+    assert set(rep["seams"]) == {"x", "y"} and rep["seams"]["x"]["slabs"] % 3 == 0
     # relax the tiled bed for 0.02 s: nothing springs apart at the seams, so the profiles along x and y
     # (slabs of one diameter, one centred on every seam) stay the tile's profile repeated: each slab equals
     # its copies one tile away within 1e-6 (round-off grown over 2,300 steps; a lost history at the seams

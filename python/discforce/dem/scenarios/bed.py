@@ -609,7 +609,36 @@ def finish_report(world: World, cfg: BedConfig, layout: BedLayout, state: RunSta
             "compact_plate_z_m", "compact_pressure_Pa", "compact_surface_m", "cycle", "aim_kg_m3",
             "after_release_kg_m3", "tiles", "tile_report")
     rep["stages"] = {k: state.data[k] for k in keys if k in state.data}
+    if "tiles" in state.data:
+        rep["seams"] = seam_report(world, layout, rep["surface_height_m"], state.data["tiles"])
     return rep
+
+
+SEAM_SLAB_DIAMETERS = 5.0  # slab thickness of the seam report, in largest diameters (choice: enough spheres
+                           # per slab that the packing's own slab-to-slab scatter is about 1 % at the paper's scale)
+
+
+def seam_report(world: World, layout: BedLayout, surface: float, tiles) -> dict[str, Any]:
+    """A tiled bed's profiles along x and y (:mod:`discforce.dem.post.bed_profile`): slabs of about
+    :data:`SEAM_SLAB_DIAMETERS` diameters dividing each tile evenly, one centred on every seam; for each axis
+    the largest deviation from the mean of the seam slabs and of all slabs, solid fraction and coordination."""
+    from discforce.dem.post.bed_profile import seam_flatness, slab_profile
+
+    c = world.contacts()
+    pp = c["body"] < 0
+    out: dict[str, Any] = {}
+    for axis, name, n in ((0, "x", int(tiles[0])), (1, "y", int(tiles[1]))):
+        L, across = (layout.length, layout.width) if axis == 0 else (layout.width, layout.length)
+        tile = L / n
+        per_tile = max(1, int(round(tile / (SEAM_SLAB_DIAMETERS * 2.0 * layout.r_max))))
+        width = tile / per_tile
+        edges = -0.5 * width + width * np.arange(n * per_tile + 1)
+        prof = slab_profile(world.positions(), world.radii(), c["a"][pp], c["b"][pp], world.ids(), axis, edges,
+                            across, layout.depth, surface, period=L)
+        out[name] = {"slab_m": width, "slabs": int(prof.solid_fraction.size),
+                     **seam_flatness(prof, tile * np.arange(n)),
+                     "solid_fraction": prof.solid_fraction.tolist(), "coordination": prof.coordination.tolist()}
+    return out
 
 
 def bed_shapes(record: Mapping[str, Any]) -> list[Shape]:
