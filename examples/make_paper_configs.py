@@ -6,7 +6,7 @@ config reads it from Table 4; ``--rotation free`` lets the disc find its own).
 
 * **full**: the paper's bin, 4000 x 1500 x 300 mm, and every default of the configs (the 9.5 mm spheres
   that make the paper's 359,000 particles at 1860 kg/m^3, Y = 1e7 Pa, time step factor 0.2). The bed is
-  made as a periodic 500 x 500 mm tile copied 8 x 3 times; each run travels 1.5 m with the travelling
+  made as a periodic 500 x 500 mm tile copied 8 x 3 times; each run travels 1 m with the travelling
   window: a workstation job.
 * **quick**: minutes on 2 cores. A bin just wider than the widest footprint (sweep 90: 330 mm across)
   and long enough for a steady window: 750 x 500 x 150 mm; 15 mm spheres (about 2,900 particles);
@@ -38,10 +38,10 @@ QUICK_STAGES = {"fill_solid_fraction": 0.3, "settle_time_max": '"1.5 s"', "compa
 FULL_NOTE = """\
 # Scale: FULL, the paper's soil bin (Khosravani et al. 2023, section 2.3): 4000 x 1500 x 300 mm, 9.5 mm
 # spheres (about 359,000 particles at 1860 kg/m^3), Y = 1e7 Pa (not calibrated), time step factor 0.2,
-# 1 ms force rows. The travelling window computes about 20,000 of the particles; 1.5 m of travel gives at
-# least two footprint lengths of engaged travel (sweep 6's footprint is the longest, about 0.46 m) for
-# the steady state: about 1e10 particle-steps, under an hour on 2 cores. Snapshots every 250 ms (each
-# holds every particle, about 25 MB).
+# 1 ms force rows. The travelling window computes about 20,000 of the particles; 1 m of travel leaves at
+# least 0.5 m of engaged travel for the steady state (sweep 6's footprint is the longest, about 0.46 m):
+# about 1.3e10 particle-steps, under an hour on 2 cores. Snapshots every 250 ms (each holds every
+# particle, about 25 MB).
 # Prepare the bed once: discforce dem bed examples/paper/full/bed.toml --out beds/full
 # then: discforce dem run THIS_FILE --bed beds/full --out runs/NAME"""
 
@@ -93,7 +93,7 @@ def run_file(scale: str, sweep: int, tilt: int) -> str:
     common = (f'kind = "disc-run"\nsweep = {sweep}\ntilt = {tilt}\ndepth = "67 mm"\nspeed = "2 km/h"\n'
               f'# rotation: Table 4\'s measured rpm for this setting (rotation.rpm left out)\n')
     if scale == "full":
-        common = common.replace('speed = "2 km/h"\n', 'speed = "2 km/h"\ntravel = "1.5 m"\nsnapshot_interval = "250 ms"\n')
+        common = common.replace('speed = "2 km/h"\n', 'speed = "2 km/h"\ntravel = "1.0 m"\nsnapshot_interval = "250 ms"\n')
         return f"# The paper's DEM setting sweep {sweep} deg, tilt {tilt} deg.\n{FULL_NOTE}\n{common}\n{WINDOW}"
     travel = quick_travel()
     return (f"# The paper's DEM setting sweep {sweep} deg, tilt {tilt} deg.\n{QUICK_NOTE}\n{common}"
