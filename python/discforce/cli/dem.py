@@ -188,3 +188,33 @@ def resume_cmd(
         _print_summary(res, folder, time.perf_counter() - t0)
     else:
         _print_bed(res.report, folder, time.perf_counter() - t0)
+
+
+@commands("compare")
+def compare_cmd(
+    run_a: Path = typer.Argument(..., help="A disc-run folder (the reference)."),
+    run_b: Path = typer.Argument(..., help="A disc-run folder of the same setting."),
+    json_out: bool = typer.Option(False, "--json", help="Print the comparison as JSON."),
+) -> None:
+    """Mean forces of two runs over their common engaged travel, with standard errors from each record's
+    autocorrelation, and the difference in combined standard errors (below 2: no difference at the records'
+    precision)."""
+    from discforce.dem.post.run_comparison import compare_runs
+    from discforce.errors import ConfigError
+
+    for name, folder in (("run_a", run_a), ("run_b", run_b)):
+        if not (folder / "forces.csv").is_file():
+            raise ConfigError(name, str(folder), "a disc-run folder with forces.csv")
+    try:
+        c = compare_runs(run_a, run_b)
+    except ValueError as e:
+        raise ConfigError("runs", f"{run_a}, {run_b}", str(e)) from None
+    if json_out:
+        typer.echo(json.dumps(c.as_dict(), indent=2))
+        return
+    lo, hi = c.x_range_m
+    typer.echo(f"common engaged travel x = {lo:.3f} .. {hi:.3f} m ({c.samples[0]} and {c.samples[1]} rows)")
+    for key, k in c.components.items():
+        typer.echo(f"  {key[:-2]:9s} {k.mean_a:9.1f} +- {k.se_a:6.1f}  vs {k.mean_b:9.1f} +- {k.se_b:6.1f} N: "
+                   f"{k.difference:+8.1f} N ({100 * k.relative_difference:+.1f} %), "
+                   f"{k.difference_in_se:+.2f} combined se")
