@@ -170,3 +170,81 @@ def test_measured_rows_match_dem_runs_on_every_setting(tmp_path):
     p = dem_predictions(m, [runs])
     assert np.isnan(p.forces["draught"][0])
     assert sum("matches no measured row" in n for n in p.notes) == 2
+
+
+def write_fake_bed(run_folder, *, yield_strength, xi, mu_r, bulk_density=1850.0):
+    """The run's bed record (bed/bed.json, as every disc run writes it) with the given contact parameters."""
+    from discforce import dem
+
+    cfg = dem.BedConfig.model_validate({"contact": {"soil": {"yield_strength": yield_strength},
+                                                    "soil_soil": {"cohesion_energy_density": xi,
+                                                                  "rolling_friction": mu_r}}})
+    (run_folder / "bed").mkdir(parents=True, exist_ok=True)
+    (run_folder / "bed" / "bed.json").write_text(json.dumps(
+        {"format": 1, "config": cfg.model_dump(mode="json"), "layout": {},
+         "report": {"bulk_density_kg_m3": bulk_density}}))
+
+
+def test_paper_shows_each_soil_and_the_dem_runs_by_source(tmp_path, cli_main, capsys):
+    """`paper --soil FILE --dem-runs A --dem-runs B`: a column per source at the eight settings, each
+    named: the preset's column is the preset's model table whatever the file says, the file's column
+    follows the file's cohesion, each DEM column holds its runs' forces and its bed's Y, xi, mu_r."""
+    from discforce.analytical import predict
+    from discforce.analytical.presets import soil_preset
+    from discforce.validate.facts import paper_settings
+
+    soil_file = tmp_path / "bridged.toml"
+    soil_file.write_text('preset = "sandy-loam-ttt"\n[values]\ncohesion = "2 kPa"\n')
+    runs_a, runs_b = tmp_path / "runs-a", tmp_path / "runs-b"
+    write_fake_summary(runs_a / "s45", sweep_deg=45, tilt_deg=0, draught_N=777.0, vertical_N=111.0, side_N=222.0)
+    write_fake_bed(runs_a / "s45", yield_strength=1.16e6, xi=4000.0, mu_r=0.31)
+    write_fake_summary(runs_a / "s6", sweep_deg=6, tilt_deg=20, draught_N=333.0)
+    write_fake_bed(runs_a / "s6", yield_strength=1.16e6, xi=4000.0, mu_r=0.31)
+    write_fake_summary(runs_b / "s26", sweep_deg=26, tilt_deg=0, draught_N=555.0)  # no bed record
+    out = tmp_path / "o"
+    assert cli_main(["paper", "--out", str(out), "--soil", str(soil_file), "--dem-runs", str(runs_a),
+                     "--dem-runs", str(runs_b)]) == 0
+    printed = capsys.readouterr().out
+    doc = json.loads((out / "metrics.json").read_text())["by_source"]
+    cols = {c["key"]: c for c in doc["columns"]}
+    assert list(cols) == ["analytical", "analytical_soil", "dem", "dem_2"]
+    pre, mine, a, b = cols["analytical"], cols["analytical_soil"], cols["dem"], cols["dem_2"]
+    # the preset's column is the model on the preset, computed here on its own
+    ref = {(s["sweep_deg"], s["tilt_deg"]): s for s in pre["settings"]}
+    expect = model_table(predict, soil=soil_preset("sandy-loam-ttt"))
+    for key in paper_settings():
+        for f in ("draught_N", "vertical_N", "side_N"):
+            assert ref[key][f] == pytest.approx(expect[key][f], rel=1e-12, abs=1e-9)  # same code, same inputs
+    # less cohesion in the file: less draught at every setting (cohesion adds to the passive force)
+    for p, m in zip(pre["settings"], mine["settings"]):
+        assert m["draught_N"] < p["draught_N"] - 5.0, (p, m)  # 5 N: the report's noise floor
+    assert pre["source"] == "preset sandy-loam-ttt" and pre["parameters"]["cohesion_Pa"] == pytest.approx(9000.0)
+    assert mine["source"] == f"soil file {soil_file}" and mine["parameters"]["cohesion_Pa"] == pytest.approx(2000.0)
+    assert "c = 2 kPa" in mine["heading"] and "c = 9 kPa" in pre["heading"]
+    assert any(str(soil_file) in n and "c from" in n for n in mine["notes"])
+    # DEM columns: their runs' forces where they have one, the run folder and the bed named
+    at = {(s["sweep_deg"], s["tilt_deg"]): s for s in a["settings"]}
+    assert at[(45.0, 0.0)]["draught_N"] == 777.0 and at[(45.0, 0.0)]["run"] == str(runs_a / "s45")
+    assert at[(6.0, 20.0)]["draught_N"] == 333.0 and at[(26.0, 0.0)]["draught_N"] is None
+    assert a["source"] == f"run folder {runs_a}"
+    assert a["parameters"] == {"yield_strength_Pa": pytest.approx(1.16e6), "cohesion_energy_density_J_m3": 4000.0,
+                               "rolling_friction": 0.31, "bulk_density_kg_m3": 1850.0}
+    assert "xi = 4000 J/m^3" in a["heading"] and "mu_r = 0.31" in a["heading"]
+    assert b["parameters"]["yield_strength_Pa"] is None and any("unknown" in n for n in b["notes"])
+    html_text = (out / "report.html").read_text()
+    assert "The paper's settings by source" in html_text and str(soil_file) in html_text
+    assert "777 / 111 / 222" in html_text and str(runs_a / "s45") in html_text
+    assert "by source" in printed and "analytical_soil" in printed
+
+
+def test_dem_column_says_when_the_runs_beds_differ(tmp_path):
+    from discforce.validate.sources import dem_column
+
+    runs = tmp_path / "runs"
+    for name, b, y in (("a", 6, 1e6), ("b", 26, 1e7)):
+        write_fake_summary(runs / name, sweep_deg=b, tilt_deg=0)
+        write_fake_bed(runs / name, yield_strength=y, xi=9000.0, mu_r=0.28)
+    col = dem_column(runs)
+    assert col.parameters["yield_strength_Pa"] is None and col.parameters["cohesion_energy_density_J_m3"] == 9000.0
+    assert any("differ in Y" in n and "1e+06" in n and "1e+07" in n for n in col.notes)
+    assert "Y = unknown" in col.heading

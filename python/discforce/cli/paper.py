@@ -19,9 +19,14 @@ def paper(
     out: Path = typer.Option(Path("paper-out"), help="output folder"),
     mode: str = typer.Option("paper", help="paper (the reproduction), vector, or full (the physics it leaves out)"),
     factors_method: str = typer.Option("curved", "--factors", help="curved or planar"),
-    soil: str = typer.Option("sandy-loam-ttt", help="soil preset name or TOML file"),
+    preset: str = typer.Option("sandy-loam-ttt", "--preset", help="the soil of the report's analytical "
+                               "tables: a preset name or soil TOML file"),
+    soil: Optional[str] = typer.Option(None, "--soil", help="a second soil (a soil file, e.g. from 'discforce "
+                                       "soil from-dem', or a preset): the analytical model on it in a column "
+                                       "beside the preset's and the DEM runs'"),
     dem_runs: Optional[list[Path]] = typer.Option(None, "--dem-runs", help="DEM run folders (or a folder of "
-                                                  "them) to report beside the analytical model"),
+                                                  "them) to report beside the analytical model; each given "
+                                                  "folder is a column of its own"),
     dem_quick: bool = typer.Option(False, "--dem-quick", help="run the eight settings at the DEM quick scale "
                                    "first (examples/paper/quick; minutes each on 2 cores)"),
     uncertainty: Optional[Path] = typer.Option(None, "--uncertainty", help="soil ranges TOML: 5-95 % bands over "
@@ -29,8 +34,11 @@ def paper(
 ):
     """The paper's eight settings (sweep 6/26/45/90 x tilt 0/20) with Table 4 rpm, and its stated effects.
 
-    Writes analytical.csv, summary.json, forces_vs_sweep.png, and report.html with metrics.json (the
-    paper's facts beside each model; DEM from --dem-runs or --dem-quick)."""
+    Writes analytical.csv, summary.json, forces_vs_sweep.png (on the --preset soil), and report.html with
+    metrics.json (the paper's facts beside each model; DEM from --dem-runs or --dem-quick). With --soil or
+    DEM runs, a table of the eight settings with a column per model and soil, each headed by its source:
+    the preset, the soil file and its c, phi, c_a, delta, bulk density, the DEM run folder and its bed's
+    Y, xi, mu_r (console, report.html, metrics.json "by_source")."""
     from discforce.analytical.paper_report import write_report
 
     from discforce.cli._common import output_folder
@@ -42,11 +50,11 @@ def paper(
 
         ranges = load_ranges(uncertainty)
     output_folder(out)
-    summary = write_report(out, opts, soil, ranges=ranges)
+    summary = write_report(out, opts, preset, ranges=ranges)
     runs = list(dem_runs or [])
     if dem_quick:
         runs.append(_run_dem_quick(out / "dem-quick"))
-    _facts_report(out, soil, factors_method, mode, runs)
+    result = _facts_report(out, preset, soil, factors_method, mode, runs)
     from rich.console import Console
     from rich.table import Table
 
@@ -79,18 +87,43 @@ def paper(
         diff = "" if r["difference_pct"] is None else f"{r['difference_pct']:+.1f}"
         rt.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}", f"{r['table4_rpm']:.2f}", f"{r['predicted_rpm']:.2f}", diff)
     con.print(rt)
+    if result.by_source:
+        _print_by_source(con, result.by_source)
     con.print(f"wrote {out}/analytical.csv, {out}/summary.json, {out}/forces_vs_sweep.png, {out}/report.html")
 
 
-def _facts_report(out: Path, soil: str, factors_method: str, mode: str, runs: list[Path]) -> None:
+def _facts_report(out: Path, preset: str, soil: str | None, factors_method: str, mode: str, runs: list[Path]):
     """report.html and metrics.json: the paper's facts beside each model (the validation report with
-    no measurements: the paper's measured forces are only in its figures)."""
+    no measurements: the paper's measured forces are only in its figures), and the table by source."""
     from discforce.cli._common import console
     from discforce.validate.comparison import compare
 
-    compare(measured=None, models="analytical,dem" if runs else "analytical", dem_runs=runs or None, out=out,
-            soil=soil, factors=factors_method, mode=mode, curve_points=12,
-            log=console(err=True).print if runs else (lambda message: None))
+    result, _, _ = compare(measured=None, models="analytical,dem" if runs else "analytical", dem_runs=runs or None,
+                           out=out, soil=preset, factors=factors_method, mode=mode, curve_points=12,
+                           log=console(err=True).print if runs else (lambda message: None), second_soil=soil,
+                           by_source=bool(soil is not None or runs))
+    return result
+
+
+def _print_by_source(con, columns) -> None:
+    """The eight settings with a column per model and soil, and each column's source under it."""
+    from rich.table import Table
+
+    from discforce.validate.facts import paper_settings
+    from discforce.validate.sources import cell_text
+
+    t = Table(title="The paper's settings by source: draught / vertical / side (N)")
+    t.add_column("sweep", justify="right")
+    t.add_column("tilt", justify="right")
+    for c in columns:
+        t.add_column(c.key, justify="right")
+    for b, tilt in paper_settings():
+        t.add_row(f"{b:g}", f"{tilt:g}", *(cell_text(c.forces(b, tilt)) for c in columns))
+    con.print(t)
+    for c in columns:
+        con.print(f"{c.key}: {c.heading}", highlight=False, markup=False)
+        for n in c.notes:
+            con.print(f"  {n}", highlight=False, markup=False)
 
 
 def _run_dem_quick(folder: Path) -> Path:

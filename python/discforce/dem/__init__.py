@@ -40,7 +40,7 @@ from discforce.config.lab import CompressionConfig, ConeConfig, ShearConfig
 from discforce.dem.scenarios.lab_compress import run_compression
 from discforce.dem.scenarios.lab_cone import run_cone
 from discforce.dem.scenarios.lab_shear import run_shear
-from discforce.dem.summary import DiscRunSummary, RunSetting, load_disc_run_summary
+from discforce.dem.summary import DiscRunSummary, RunBed, RunSetting, load_disc_run_summary, load_run_bed
 
 __all__ = [
     "BedConfig", "ContactParams", "DiscRunConfig", "ReposeConfig", "load_scenario", "scenario_from_dict",
@@ -48,6 +48,6 @@ __all__ = [
     "RunawayParticleError", "Shape", "UnstableTimeStepError", "World", "build_world", "engine_version",
     "Interrupted", "ResumeError", "RunFolder", "Scenario", "kinds", "resume", "scenario", "start",
     "FillResult", "ReposeResult", "quick_config", "run_repose",
-    "DiscRunSummary", "RunSetting", "load_disc_run_summary",
+    "DiscRunSummary", "RunSetting", "load_disc_run_summary", "RunBed", "load_run_bed",
     "ShearConfig", "CompressionConfig", "ConeConfig", "run_shear", "run_compression", "run_cone",
 ]

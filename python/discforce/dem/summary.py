@@ -15,7 +15,8 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from discforce.errors import ConfigError
 
-__all__ = ["RunSetting", "RunTiming", "DiscRunSummary", "load_disc_run_summary", "write_summary"]
+__all__ = ["RunSetting", "RunTiming", "DiscRunSummary", "RunBed", "load_disc_run_summary", "load_run_bed",
+           "write_summary"]
 
 
 class RunSetting(BaseModel):
@@ -84,6 +85,22 @@ class DiscRunSummary(BaseModel):
     timing: RunTiming | None = None  # last: the only non-deterministic part
 
 
+class RunBed(BaseModel):
+    """The DEM soil a disc run ran in: its bed's contact parameters and measured bulk density (what a
+    comparison names as the source of a DEM force). The cohesion energy density xi is a contact
+    parameter (each contact pulls with F = xi pi a^2, a the contact radius), not a continuum cohesion."""
+
+    model_config = ConfigDict(extra="forbid")
+    folder: str  # the bed's folder (the run's own bed/ copy)
+    yield_strength_Pa: float  # Y of the soil particles
+    cohesion_energy_density_J_m3: float  # xi, soil-soil
+    adhesion_energy_density_J_m3: float  # xi, soil-steel
+    rolling_friction: float  # mu_r, soil-soil
+    friction: float  # mu, soil-soil
+    particle_radius_m: float  # the largest radius of the PSD
+    bulk_density_kg_m3: float | None = None  # measured on the prepared bed
+
+
 def write_summary(summary: BaseModel, path: str | Path) -> None:
     """Write a typed summary as JSON (atomically: a temporary file renamed over the old one)."""
     path = Path(path)
@@ -110,3 +127,29 @@ def load_disc_run_summary(folder: str | Path) -> DiscRunSummary:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
         raise ConfigError(f"{path}: {where}", first.get("input"), f"not a disc-run summary ({first['msg']})") from None
+
+
+def load_run_bed(folder: str | Path) -> RunBed | None:
+    """The bed of a disc-run folder (``bed/bed.json``, which every disc run writes, inline bed or saved
+    one), or None where the folder holds no bed record."""
+    from discforce.config.dem import BedConfig
+    from discforce.config.schema import validate
+
+    path = Path(folder) / "bed" / "bed.json"
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(str(path), "JSON", f"syntax error: {exc}") from None
+    if not isinstance(data, dict) or "config" not in data:
+        raise ConfigError(str(path), "config", "not a bed record (the bed's config expected)")
+    cfg = validate(BedConfig, data["config"], str(path))
+    c = cfg.contact
+    rho = (data.get("report") or {}).get("bulk_density_kg_m3")
+    return RunBed(folder=str(path.parent), yield_strength_Pa=c.soil.yield_strength,
+                  cohesion_energy_density_J_m3=c.soil_soil.cohesion_energy_density,
+                  adhesion_energy_density_J_m3=c.soil_steel.cohesion_energy_density,
+                  rolling_friction=c.soil_soil.rolling_friction, friction=c.soil_soil.friction,
+                  particle_radius_m=max(float(r) for r in cfg.psd.radii),
+                  bulk_density_kg_m3=None if rho is None else float(rho))

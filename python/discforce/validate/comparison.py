@@ -65,9 +65,15 @@ def soil_text(soil) -> str:
 def compare(*, measured: Path | None = None, models: str = "analytical", dem_runs: Sequence[Path] | None = None,
             out: Path = Path("validate-out"), synthetic: bool = False, noise_pct: float = 5.0, seed: int = 0,
             soil: str | None = None, factors: str | None = None, mode: str | None = None,
-            curve_points: int = 12, log: Callable[[str], None] = lambda message: None):
+            curve_points: int = 12, log: Callable[[str], None] = lambda message: None,
+            second_soil: str | None = None, by_source: bool = False):
     """Predictions of the chosen models beside the measured file (or synthetic data, or none), metrics, the
     paper's facts and the ASABE D497 baseline; writes report.html and metrics.json into ``out``.
+
+    ``second_soil`` (a soil file or preset): the analytical model on it as a model of its own
+    (``analytical_soil``), beside the one on ``soil``. ``by_source``: the paper's settings with a column
+    per model and soil, each headed by its source (:mod:`discforce.validate.sources`): the analytical
+    model on ``soil`` and on ``second_soil``, and one DEM column per entry of ``dem_runs``.
 
     Returns ``(result, baseline, data)``: the :class:`~discforce.validate.report.ReportResult`, the D497
     estimate and the measured data set (None without measurements)."""
@@ -120,6 +126,16 @@ def compare(*, measured: Path | None = None, models: str = "analytical", dem_run
         # a setting whose rotation cannot be predicted is left out of the table with its reason
         rpm_tables["analytical"] = model_table(model, soil=soil_obj, options=options, predict_rotation=True)
         notes.append(f"Analytical soil: {soil_text(soil_obj)}; options: {options or 'defaults'}.")
+        if second_soil is not None:
+            from discforce.analytical.presets import soil_preset
+
+            other = soil_preset(second_soil)
+            p = analytical_predictions(data, model, other, None, options, curve_points=curve_points,
+                                       name="analytical_soil", label=f"semi-analytical model on {second_soil}")
+            predictions.append(p)
+            tables["analytical_soil"] = p.paper
+            rpm_tables["analytical_soil"] = model_table(model, soil=other, options=options, predict_rotation=True)
+            notes.append(f"Analytical soil of analytical_soil ({second_soil}): {soil_text(other)}.")
     if "dem" in wanted:
         if not dem_runs:
             log(_DEM_HINT)
@@ -145,7 +161,27 @@ def compare(*, measured: Path | None = None, models: str = "analytical", dem_run
     r2_computed = {m: {"r2": v["pooled"].r2, "r2_pearson": v["pooled"].r2_pearson}
                    for m, v in met.items() if m in ("analytical", "dem") and v["pooled"].n > 0}
     facts = check_facts(tables, rpm_tables, r2_computed)
+    columns = source_columns(soil if "analytical" in wanted else None, second_soil if "analytical" in wanted
+                             else None, dem_runs or (), options) if by_source else None
     result = write_report(out, data, predictions, facts, baseline, notes=notes,
                           title="discforce validation" + (" (SYNTHETIC data)" if data is not None and data.synthetic
-                                                          else ""))
+                                                          else ""), by_source=columns)
     return result, baseline, data
+
+
+def source_columns(soil: str | None, second_soil: str | None, dem_runs: Sequence[Path], options=None) -> list:
+    """The columns of :mod:`discforce.validate.sources`: the analytical model on ``soil`` (the default
+    preset when None) and on ``second_soil`` if given, then one DEM column per ``dem_runs`` entry (keys
+    ``dem``, ``dem_2``, ...)."""
+    from discforce.validate.predictions import DEFAULT_SOIL
+    from discforce.validate.sources import analytical_column, dem_column
+
+    columns = []
+    if soil is not None or second_soil is not None:
+        model = analytical_model()
+        columns.append(analytical_column(model, soil or DEFAULT_SOIL, options, key="analytical"))
+        if second_soil is not None:
+            columns.append(analytical_column(model, second_soil, options, key="analytical_soil"))
+    for i, d in enumerate(dem_runs):
+        columns.append(dem_column(d, key="dem" if i == 0 else f"dem_{i + 1}"))
+    return columns

@@ -51,15 +51,18 @@ def get_predict() -> ModelFn | None:
     return predict
 
 
+DEFAULT_SOIL = "sandy-loam-ttt"  # the analytical model's soil preset when none is named
+
+
 def default_soil():
-    """The TTT sandy-loam preset (``soil_preset("sandy-loam-ttt")``) when available, else Soil()."""
+    """The TTT sandy-loam preset (``soil_preset(DEFAULT_SOIL)``) when available, else Soil()."""
     try:
         from discforce.analytical.presets import soil_preset  # type: ignore[import-not-found]
     except ImportError:
         from discforce.analytical.inputs import Soil
 
         return Soil()
-    return soil_preset("sandy-loam-ttt")
+    return soil_preset(DEFAULT_SOIL)
 
 
 def _value(pr: Any, key: str) -> float:

@@ -10,7 +10,9 @@ Figures (matplotlib, Agg backend, embedded in the HTML as base64 PNG and also wr
   the rotation predicted by torque balance (no rpm is known between the measured sweeps), in the
   style of Figures 10-11, with the ASABE D497 range as a band on the draught panel.
 
-metrics.json: ``{model: {component: {r2, r2_pearson, rmse_N, bias_N, n}, "pooled": {...}}}``; r2 is
+metrics.json: ``{model: {component: {r2, r2_pearson, rmse_N, bias_N, n}, "pooled": {...}}}`` (and, for
+``discforce paper``, ``by_source``: the forces at the paper's settings per model and soil with their
+sources, :mod:`discforce.validate.sources`); r2 is
 against the 1:1 line, r2_pearson the squared correlation (see :mod:`discforce.validate.metrics`);
 NaN is written as null. The ASABE D497 baseline appears as model ``asabe_d497`` with draught only.
 """
@@ -56,6 +58,7 @@ class ReportResult:
     metrics_json: Path
     figures: dict[str, Path]
     metrics: dict[str, dict[str, Metrics]] = field(default_factory=dict)
+    by_source: list = field(default_factory=list)  # the SourceColumns of the by-source table
 
 
 def compute_metrics(measured: Measured | None, predictions: list[ModelPredictions],
@@ -262,8 +265,13 @@ img{max-width:100%}
 
 def write_report(out_dir: str | Path, measured: Measured | None, predictions: list[ModelPredictions],
                  facts: list[FactCheck] | None = None, baseline: D497Estimate | None = None,
-                 notes: list[str] | None = None, title: str = "discforce validation") -> ReportResult:
-    """Write report.html, metrics.json and the figure PNGs into ``out_dir`` (created)."""
+                 notes: list[str] | None = None, title: str = "discforce validation",
+                 by_source: list | None = None) -> ReportResult:
+    """Write report.html, metrics.json and the figure PNGs into ``out_dir`` (created).
+
+    ``by_source``: :class:`~discforce.validate.sources.SourceColumn` s, the paper's settings with one
+    column per model and soil, each headed by its source; in report.html as a table and in metrics.json
+    under ``by_source`` (:func:`~discforce.validate.sources.columns_json`)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     met = compute_metrics(measured, predictions, baseline)
@@ -285,7 +293,12 @@ def write_report(out_dir: str | Path, measured: Measured | None, predictions: li
         fig_paths[name] = out / name
 
     metrics_path = out / "metrics.json"
-    metrics_path.write_text(json.dumps(metrics_json(met), indent=2, allow_nan=False) + "\n")
+    doc = metrics_json(met)
+    if by_source:
+        from discforce.validate.sources import columns_json
+
+        doc["by_source"] = columns_json(by_source)
+    metrics_path.write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n")
 
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
              f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>"]
@@ -304,6 +317,15 @@ def write_report(out_dir: str | Path, measured: Measured | None, predictions: li
         for n in p.notes:
             parts.append(f"<p class='note'>{html.escape(p.label)}: {html.escape(n)}</p>")
 
+    if by_source:
+        from discforce.validate.sources import columns_html
+
+        parts.append("<h2>The paper's settings by source</h2>")
+        parts.append("<p>Forces at the paper's eight settings (depth 67 mm, 2 km/h; Table 4 rpm for the "
+                     "analytical model), one column per model and soil; under the table, where each column's "
+                     "numbers came from: the soil preset or file with its c, phi, c_a, delta and bulk density, "
+                     "or the DEM run folders with their bed's Y, xi and mu_r.</p>")
+        parts.append(columns_html(by_source))
     if measured is not None and len(measured):
         parts.append("<h2>Agreement with the measurements</h2>")
         parts.append("<p>R² (1:1 line) = 1 − SS<sub>res</sub>/SS<sub>tot</sub> with the residuals of the "
@@ -334,4 +356,5 @@ def write_report(out_dir: str | Path, measured: Measured | None, predictions: li
     parts.append("</body></html>")
     html_path = out / "report.html"
     html_path.write_text("\n".join(parts))
-    return ReportResult(html=html_path, metrics_json=metrics_path, figures=fig_paths, metrics=met)
+    return ReportResult(html=html_path, metrics_json=metrics_path, figures=fig_paths, metrics=met,
+                        by_source=list(by_source or []))
