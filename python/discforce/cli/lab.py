@@ -85,58 +85,56 @@ def summary_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
     return {"lab-shear": shear_lines, "lab-compress": compress_lines, "lab-cone": cone_lines}[s["kind"]](s, folder, wall)
 
 
+def _lab_command(start_name: str, lines, config: Path, out: Optional[Path], overwrite: bool, json_out: bool,
+                 threads: Optional[int]) -> None:
+    """One laboratory command: run the test ``discforce.dem.scenarios.<start_name>`` in its folder, then
+    print its summary (``--json``) or its lines."""
+    import importlib
+
+    use_threads(threads)
+    module, _, name = start_name.rpartition(".")
+    start = getattr(importlib.import_module(f"discforce.dem.scenarios.{module}"), name)
+    folder = out if out is not None else default_out(config)
+    t0 = time.perf_counter()
+    s = _guard(lambda: start(config, folder, overwrite=overwrite, show=True), folder)
+    _emit(s, json_out, lines(s, folder, time.perf_counter() - t0))
+
+
+_OUT_HELP = "Run folder (default dem-runs/<config name>)."
+_OVERWRITE_HELP = "Replace an existing, non-empty run folder."
+
+
 @commands("shear")
 def shear_cmd(
     config: Path = typer.Argument(..., help="A direct shear config (kind = \"lab-shear\")."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
+    out: Optional[Path] = typer.Option(None, "--out", help=_OUT_HELP),
+    overwrite: bool = typer.Option(False, "--overwrite", help=_OVERWRITE_HELP),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
     threads: Optional[int] = threads_option(),
 ) -> None:
     """Direct shear test: peak and residual shear stress per normal stress, Mohr-Coulomb fit with intervals."""
-    use_threads(threads)
-    from discforce.dem.scenarios.lab_shear import start_shear
-
-    folder = out if out is not None else default_out(config)
-    t0 = time.perf_counter()
-    s = _guard(lambda: start_shear(config, folder, overwrite=overwrite, show=True), folder)
-    _emit(s, json_out, shear_lines(s, folder, time.perf_counter() - t0))
+    _lab_command("lab_shear.start_shear", shear_lines, config, out, overwrite, json_out, threads)
 
 
 @commands("compress")
 def compress_cmd(
     config: Path = typer.Argument(..., help="A confined compression config (kind = \"lab-compress\")."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
+    out: Optional[Path] = typer.Option(None, "--out", help=_OUT_HELP),
+    overwrite: bool = typer.Option(False, "--overwrite", help=_OVERWRITE_HELP),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
     threads: Optional[int] = threads_option(),
 ) -> None:
     """Confined compression: vertical stress against bulk density, loading and unloading."""
-    use_threads(threads)
-    from discforce.dem.scenarios.lab_compress import start_compress
-
-    folder = out if out is not None else default_out(config)
-    t0 = time.perf_counter()
-    s = _guard(lambda: start_compress(config, folder, overwrite=overwrite, show=True), folder)
-    lines = compress_lines(s, folder, time.perf_counter() - t0)
-    _emit(s, json_out, lines)
+    _lab_command("lab_compress.start_compress", compress_lines, config, out, overwrite, json_out, threads)
 
 
 @commands("cone")
 def cone_cmd(
     config: Path = typer.Argument(..., help="A cone penetrometer config (kind = \"lab-cone\")."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Run folder (default dem-runs/<config name>)."),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing, non-empty run folder."),
+    out: Optional[Path] = typer.Option(None, "--out", help=_OUT_HELP),
+    overwrite: bool = typer.Option(False, "--overwrite", help=_OVERWRITE_HELP),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json."),
     threads: Optional[int] = threads_option(),
 ) -> None:
     """Cone penetrometer: cone index against depth, with the cone-to-particle size ratio."""
-    use_threads(threads)
-    from discforce.dem.scenarios.lab_cone import start_cone
-
-    folder = out if out is not None else default_out(config)
-    t0 = time.perf_counter()
-    s = _guard(lambda: start_cone(config, folder, overwrite=overwrite, show=True), folder)
-    lines = cone_lines(s, folder, time.perf_counter() - t0)
-    _emit(s, json_out, lines)
-
+    _lab_command("lab_cone.start_cone", cone_lines, config, out, overwrite, json_out, threads)

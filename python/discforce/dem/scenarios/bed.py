@@ -129,7 +129,8 @@ def sample_radii(psd, mass: float, density: float, rng: np.random.Generator) -> 
 
 
 def random_positions(radii: np.ndarray, length: float, width: float, floor_z: float, solid_fraction: float,
-                     rng: np.random.Generator, max_tries: int = 1000) -> tuple[np.ndarray, float]:
+                     rng: np.random.Generator, max_tries: int = 1000, *,
+                     cylinder_radius: float | None = None) -> tuple[np.ndarray, float]:
     """Centres of a random, non-overlapping fill of the box [0, L] x [0, W] above ``floor_z``, and its top.
 
     Random sequential insertion, largest particles first: the fill box is as high as makes the solid
@@ -138,15 +139,24 @@ def random_positions(radii: np.ndarray, length: float, width: float, floor_z: fl
     (kept a gap of :data:`FILL_GAP` largest radii off the walls and the other particles) until one is
     free. A cell grid of one largest diameter finds the neighbours. Should a particle find no place in
     ``max_tries`` tries, the box grows by one layer of particles and the insertion goes on.
+
+    With ``cylinder_radius`` R the fill is a cylinder of radius R about the z axis instead of the box (a
+    laboratory cell; ``length`` and ``width`` are not used): a try's centre lies at the radius
+    R_b sqrt(u) and the angle 2 pi u' (uniform over the disc of R_b = R - r - gap).
     """
     r = np.asarray(radii, dtype=float)
     n = r.size
     r_max = float(r.max())
     gap = FILL_GAP * r_max
     volume = float(_volumes(r).sum())
-    height = max(volume / (solid_fraction * length * width), 2.0 * r_max + 2.0 * gap)
-    if length <= 2.0 * (r_max + gap) or width <= 2.0 * (r_max + gap):
-        raise ConfigError("bed.psd", r_max, "the largest particle does not fit the bin")
+    if cylinder_radius is None:
+        height = max(volume / (solid_fraction * length * width), 2.0 * r_max + 2.0 * gap)
+        if length <= 2.0 * (r_max + gap) or width <= 2.0 * (r_max + gap):
+            raise ConfigError("bed.psd", r_max, "the largest particle does not fit the bin")
+    else:
+        if cylinder_radius - r_max - gap <= 0.0:
+            raise ConfigError("psd", r_max, "the largest particle does not fit the cell")
+        height = max(volume / (solid_fraction * math.pi * cylinder_radius ** 2), 2.0 * r_max + 2.0 * gap)
     cell = 2.0 * r_max + gap
     grid: dict[tuple[int, int, int], list[int]] = {}
     pos = np.empty((n, 3))
@@ -156,8 +166,14 @@ def random_positions(radii: np.ndarray, length: float, width: float, floor_z: fl
         lo = np.array([ri + gap, ri + gap, floor_z + ri + gap])
         placed = False
         while not placed:
-            hi = np.array([length - ri - gap, width - ri - gap, floor_z + height - ri - gap])
-            cand = lo + rng.random((max_tries, 3)) * np.maximum(hi - lo, 0.0)
+            if cylinder_radius is None:
+                hi = np.array([length - ri - gap, width - ri - gap, floor_z + height - ri - gap])
+                cand = lo + rng.random((max_tries, 3)) * np.maximum(hi - lo, 0.0)
+            else:
+                u = rng.random((max_tries, 3))
+                rho, th = (cylinder_radius - ri - gap) * np.sqrt(u[:, 0]), 2.0 * math.pi * u[:, 1]
+                z = floor_z + ri + gap + u[:, 2] * max(height - 2.0 * (ri + gap), 0.0)
+                cand = np.column_stack([rho * np.cos(th), rho * np.sin(th), z])
             for c in cand:
                 key = (int(c[0] // cell), int(c[1] // cell), int(c[2] // cell))
                 ok = True

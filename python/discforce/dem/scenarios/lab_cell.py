@@ -47,14 +47,14 @@ import numpy as np
 
 from discforce.config.constants import G, GRAVITY, SOIL, STEEL
 from discforce.dem.engine import Shape, World, materials_and_pairs, rms_speed
-from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, threads_for
-from discforce.dem.scenarios.bed import PLATE_MATERIAL, sample_radii
+from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, checkpoint_interval, threads_for
+from discforce.dem.scenarios.bed import PLATE_MATERIAL, random_positions, sample_radii
 from discforce.errors import ConfigError
 
 __all__ = [
     "DECISION_INTERVAL", "FILL_GAP", "WALL_MATERIAL", "random_positions_in_cylinder", "shape_from_spec", "cone_mesh", "Cell",
     "lab_world", "prepare", "run_samples", "claim_folder", "load_lab_config", "start_lab", "steps_for", "plate_bottom",
-    "sample_density",
+    "sample_density", "entry_points",
 ]
 
 DECISION_INTERVAL = 1e-3  # s of simulated time between decisions while preparing (choice, as the bed's)
@@ -68,58 +68,10 @@ WALL_MATERIAL = 3  # the cells' side walls: steel without friction, rolling fric
 
 def random_positions_in_cylinder(radii: np.ndarray, radius: float, floor_z: float, solid_fraction: float,
                                  rng: np.random.Generator, max_tries: int = 1000) -> np.ndarray:
-    """Centres of a random, non-overlapping fill of a cylinder of ``radius`` above ``floor_z``.
-
-    The bed's random sequential insertion (largest first, uniform tries, a cell grid for neighbours) in
-    a cylinder as high as makes the solid fraction ``solid_fraction``; a particle that finds no place
-    in ``max_tries`` tries raises the cylinder by one layer."""
-    r = np.asarray(radii, dtype=float)
-    r_max = float(r.max())
-    gap = FILL_GAP * r_max
-    bore = radius - r_max - gap
-    if bore <= 0.0:
-        raise ConfigError("psd", r_max, "the largest particle does not fit the cell")
-    volume = float((4.0 / 3.0 * math.pi * r ** 3).sum())
-    height = max(volume / (solid_fraction * math.pi * radius ** 2), 2.0 * r_max + 2.0 * gap)
-    cell = 2.0 * r_max + gap
-    grid: dict[tuple[int, int, int], list[int]] = {}
-    pos = np.empty((r.size, 3))
-    for i in np.argsort(-r, kind="stable"):
-        ri = float(r[i])
-        rb = radius - ri - gap
-        while True:
-            u = rng.random((max_tries, 3))
-            rho, th = rb * np.sqrt(u[:, 0]), 2.0 * math.pi * u[:, 1]
-            z = floor_z + ri + gap + u[:, 2] * max(height - 2.0 * (ri + gap), 0.0)
-            cand = np.column_stack([rho * np.cos(th), rho * np.sin(th), z])
-            placed = False
-            for c in cand:
-                key = (int(c[0] // cell), int(c[1] // cell), int(c[2] // cell))
-                ok = True
-                for dx in (-1, 0, 1):
-                    for dy in (-1, 0, 1):
-                        for dz in (-1, 0, 1):
-                            for j in grid.get((key[0] + dx, key[1] + dy, key[2] + dz), ()):
-                                d = c - pos[j]
-                                lim = ri + r[j] + gap
-                                if d @ d < lim * lim:
-                                    ok = False
-                                    break
-                            if not ok:
-                                break
-                        if not ok:
-                            break
-                    if not ok:
-                        break
-                if ok:
-                    pos[i] = c
-                    grid.setdefault(key, []).append(int(i))
-                    placed = True
-                    break
-            if placed:
-                break
-            height += 2.0 * r_max
-    return pos
+    """Centres of a random, non-overlapping fill of a cylinder of ``radius`` above ``floor_z``: the bed's
+    random sequential insertion (:func:`~discforce.dem.scenarios.bed.random_positions`) in a cylinder as
+    high as makes the solid fraction ``solid_fraction``."""
+    return random_positions(radii, 0.0, 0.0, floor_z, solid_fraction, rng, max_tries, cylinder_radius=radius)[0]
 
 
 def cone_mesh(diameter: float, apex_angle: float, shaft_diameter: float, shaft_length: float,
@@ -386,3 +338,45 @@ def claim_folder(folder: RunFolder, cfg) -> None:
                               "another folder, or delete it to start again")
         return
     f.write_text(json.dumps(mine, indent=2) + "\n")
+
+
+def entry_points(kind: str, command: str, what: str, test: Callable[..., dict[str, Any]]):
+    """The three entry points of a laboratory test, ``(start, resume, run)``, around its
+    ``test(cfg, folder, *, show, every)`` (which runs or continues the test in a run folder):
+
+    * ``start(config_file, out, *, overwrite=False, show=True, checkpoint_every_s=None)``: ``discforce dem
+      lab <command>``, the test of a ``kind`` config in the new run folder ``out``;
+    * ``resume(folder, *, show=True)``: continue a run folder (``discforce dem resume``);
+    * ``run(cfg, path, *, show=False)``: the test of a config object in the folder ``path`` (created; a
+      rerun continues from its checkpoint, a finished one returns its summary.json; a folder of another
+      config is refused). A ``bed_file`` in the config is applied."""
+
+    def start(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
+              checkpoint_every_s: float | None = None) -> dict[str, Any]:
+        folder, cfg = start_lab(kind, config_file, out, overwrite)
+        every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None
+                                    else checkpoint_every_s)
+        try:
+            return test(cfg, folder, show=show, every=every)
+        finally:
+            folder.release()  # start_lab's folder.create took the folder's lock
+
+    def resume(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
+        cfg = with_bed(load_lab_config(folder))
+        return test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+
+    def run(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
+        folder = RunFolder(path)
+        folder.path.mkdir(parents=True, exist_ok=True)
+        with folder.lock():
+            cfg = with_bed(cfg)
+            claim_folder(folder, cfg)
+            return test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+
+    start.__doc__ = (f"``discforce dem lab {command}``: the {what} of a ``kind = \"{kind}\"`` config in the "
+                     "run folder ``out``; returns the summary.")
+    resume.__doc__ = f"Continue a {what}'s run folder from its last checkpoint; returns the summary."
+    run.__doc__ = (f"The {what} of a config object in the folder ``path`` (created; a rerun continues from its "
+                   "checkpoint, a finished one returns its summary.json; a folder of another config is "
+                   "refused). A ``bed_file`` in the config is applied.")
+    return start, resume, run

@@ -23,29 +23,25 @@ plate lost the soil (``rebound_density_kg_m3``), the settled density and the sam
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from discforce.config.lab import CompressionConfig
 from discforce.config.constants import STEEL
-from discforce.dem.runner import RunFolder, checkpoint_interval
+from discforce.dem.runner import RunFolder
 from discforce.dem.scenarios.lab_cell import (
     PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
-    claim_folder,
-    load_lab_config,
+    entry_points,
     new_sample,
     plate_bottom,
     plate_spec,
     prepare,
     run_samples,
     sample_density,
-    start_lab,
     steps_for,
-    with_bed,
 )
 
 __all__ = ["run_compression", "CompressionResult", "compression_cell", "start_compress", "resume_compress", "compress",
@@ -154,29 +150,4 @@ def compress(cfg: CompressionConfig, folder: RunFolder, *, show: bool = True, ev
     return summary
 
 
-def start_compress(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
-                   checkpoint_every_s: float | None = None) -> dict[str, Any]:
-    """``discforce dem lab compress``: the test of a ``kind = "lab-compress"`` config in the run folder ``out``."""
-    folder, cfg = start_lab("lab-compress", config_file, out, overwrite)
-    every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    try:
-        return compress(cfg, folder, show=show, every=every)
-    finally:
-        folder.release()  # start_lab's folder.create took the folder's lock
-
-
-def resume_compress(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
-    cfg = with_bed(load_lab_config(folder))
-    return compress(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
-
-
-def run_compression(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
-    """The confined compression test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
-    ``bed_file`` in the config is applied."""
-    folder = RunFolder(path)
-    folder.path.mkdir(parents=True, exist_ok=True)
-    with folder.lock():
-        cfg = with_bed(cfg)
-        claim_folder(folder, cfg)
-        return compress(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+start_compress, resume_compress, run_compression = entry_points("lab-compress", "compress", "confined compression test", compress)

@@ -22,14 +22,13 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from discforce.config.constants import STEEL
 from discforce.config.lab import ConeConfig
-from discforce.dem.runner import RunFolder, checkpoint_interval
+from discforce.dem.runner import RunFolder
 from discforce.dem.scenarios.bed import surface_tops
 from discforce.dem.scenarios.lab_cell import (
     DECISION_INTERVAL,
@@ -37,16 +36,13 @@ from discforce.dem.scenarios.lab_cell import (
     PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
-    claim_folder,
-    load_lab_config,
+    entry_points,
     new_sample,
     plate_bottom,
     plate_spec,
     prepare,
     run_samples,
-    start_lab,
     steps_for,
-    with_bed,
 )
 
 __all__ = ["run_cone", "cone_cell", "cone_test", "start_cone", "resume_cone", "SMALL_RATIO"]
@@ -163,29 +159,4 @@ def cone_test(cfg: ConeConfig, folder: RunFolder, *, show: bool = True, every: f
     return summary
 
 
-def start_cone(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
-               checkpoint_every_s: float | None = None) -> dict[str, Any]:
-    """``discforce dem lab cone``: the test of a ``kind = "lab-cone"`` config in the run folder ``out``."""
-    folder, cfg = start_lab("lab-cone", config_file, out, overwrite)
-    every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    try:
-        return cone_test(cfg, folder, show=show, every=every)
-    finally:
-        folder.release()  # start_lab's folder.create took the folder's lock
-
-
-def resume_cone(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
-    cfg = with_bed(load_lab_config(folder))
-    return cone_test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
-
-
-def run_cone(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
-    """The cone penetrometer test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
-    ``bed_file`` in the config is applied."""
-    folder = RunFolder(path)
-    folder.path.mkdir(parents=True, exist_ok=True)
-    with folder.lock():
-        cfg = with_bed(cfg)
-        claim_folder(folder, cfg)
-        return cone_test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+start_cone, resume_cone, run_cone = entry_points("lab-cone", "cone", "cone penetrometer test", cone_test)

@@ -55,7 +55,6 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -63,19 +62,16 @@ import numpy as np
 from discforce.config.constants import G, STEEL
 from discforce.config.lab import ShearConfig
 from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_mohr_coulomb, peak_and_residual
-from discforce.dem.runner import RunFolder, checkpoint_interval
+from discforce.dem.runner import RunFolder
 from discforce.dem.scenarios.lab_cell import (
     WALL_MATERIAL,
     Cell,
-    claim_folder,
-    load_lab_config,
+    entry_points,
     new_sample,
     plate_spec,
     prepare,
     run_samples,
-    start_lab,
     steps_for,
-    with_bed,
 )
 
 __all__ = ["run_shear", "shear_cell", "overlap_area", "sample_names", "shear", "summarize_shear", "start_shear",
@@ -259,29 +255,4 @@ def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: floa
     return summary
 
 
-def start_shear(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
-                checkpoint_every_s: float | None = None) -> dict[str, Any]:
-    """``discforce dem lab shear``: the samples of a ``kind = "lab-shear"`` config in the run folder ``out``."""
-    folder, cfg = start_lab("lab-shear", config_file, out, overwrite)
-    every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    try:
-        return shear(cfg, folder, show=show, every=every)
-    finally:
-        folder.release()  # start_lab's folder.create took the folder's lock
-
-
-def resume_shear(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
-    cfg = with_bed(load_lab_config(folder))
-    return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
-
-
-def run_shear(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
-    """The direct shear test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
-    ``bed_file`` in the config is applied."""
-    folder = RunFolder(path)
-    folder.path.mkdir(parents=True, exist_ok=True)
-    with folder.lock():
-        cfg = with_bed(cfg)
-        claim_folder(folder, cfg)
-        return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+start_shear, resume_shear, run_shear = entry_points("lab-shear", "shear", "direct shear test", shear)
