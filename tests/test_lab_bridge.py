@@ -24,18 +24,37 @@ yield_strength = 1e5
 
 SUMMARY = {"bulk_density_kg_m3": 1860.0, "confidence": 0.95, "cohesion_Pa": -150.0, "cohesion_ci_Pa": [-900.0, 600.0],
            "adhesion_Pa": 800.0, "adhesion_ci_Pa": [100.0, 1500.0], "phi_deg": 28.0, "phi_ci_deg": [25.0, 31.0],
-           "delta_deg": 31.0, "delta_ci_deg": [27.0, 35.0]}
+           "delta_deg": 31.0, "delta_ci_deg": [27.0, 35.0], "cohesion_se_Pa": 300.0, "phi_se_deg": 1.2,
+           "adhesion_se_Pa": 280.0, "delta_se_deg": 1.6, "n_points": 3, "residual_sd_Pa": 90.0,
+           "interface_n_points": 3, "interface_residual_sd_Pa": 70.0, "cohesion_energy_density_J_m3": 9000.0,
+           "adhesion_energy_density_J_m3": 3700.0, "yield_strength_Pa": 1e5, "particle_radius_m": 0.01,
+           "box_diameter_m": 0.15}
+
+
+def shear_summary(**changes):
+    from discforce import dem
+
+    return dem.ShearSummary.model_validate({**SUMMARY, **changes})
 
 
 def test_soil_values_keep_the_analytical_ranges_and_say_so():
-    vals, src = soil_values(SUMMARY, "a test")
+    vals, src = soil_values(shear_summary(), "a test")
     assert vals["cohesion"] == 0.0 and "written as 0" in src["cohesion"]
     assert vals["delta"] == vals["phi"] == 28.0 and "written as phi" in src["delta"]
     assert vals["adhesion"] == 800.0 and "[100, 1500]" in src["adhesion"]
 
 
+def test_the_bridge_refuses_a_summary_without_the_interface_test():
+    from discforce.errors import ConfigError
+
+    no_steel = {k: None for k in ("adhesion_Pa", "delta_deg", "adhesion_ci_Pa", "delta_ci_deg", "adhesion_se_Pa",
+                                  "delta_se_deg", "interface_n_points", "interface_residual_sd_Pa")}
+    with pytest.raises(ConfigError, match="soil-steel"):
+        soil_values(shear_summary(**no_steel), "a test")
+
+
 def test_a_written_soil_file_is_read_by_predict(tmp_path, capsys):
-    vals, src = soil_values({**SUMMARY, "cohesion_Pa": 2000.0, "delta_deg": 20.0}, "a test")
+    vals, src = soil_values(shear_summary(cohesion_Pa=2000.0, delta_deg=20.0), "a test")
     f = write_soil_file(tmp_path / "soil.toml", vals, src, "test soil")
     assert main(["predict", "--soil", str(f), "--sweep", "45", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

@@ -24,7 +24,7 @@ def soft(tmp_path_factory):
 
 
 def _branch(s, name):
-    return np.array([[r["density_kg_m3"], r["stress_Pa"]] for r in s["curve"] if r["branch"] == name])
+    return np.array(s.branch(name))
 
 
 @pytest.mark.slow
@@ -35,7 +35,7 @@ def test_loading_stress_rises_monotonically_with_density(soft):
     # medians of 8 equal-count density bins: the records scatter by a few % (single contacts come and go)
     medians = [np.median(b[:, 1]) for b in np.array_split(carried, 8)]
     assert all(b > a for a, b in zip(medians, medians[1:])), medians
-    assert soft["stress_at_density_Pa"] > 0.0 and soft["max_density_kg_m3"] >= 1.03 * 1860.0
+    assert soft.stress_at_density_Pa > 0.0 and soft.max_density_kg_m3 >= 1.03 * 1860.0
 
 
 @pytest.mark.slow
@@ -47,14 +47,14 @@ def test_unloading_branch_lies_below_loading(soft):
     assert np.all(inside[:, 1] < on_loading)
     # the unloading keeps most of the compaction (K2 = K1 / e^2 = 100 K1: the overlaps are plastic); the
     # sample springs back by rearranging a little (about a tenth of the compaction in trials): 80 % kept
-    settled, top = soft["settled_density_kg_m3"], soft["max_density_kg_m3"]
-    assert soft["rebound_density_kg_m3"] > settled + 0.8 * (top - settled)
+    settled, top = soft.settled_density_kg_m3, soft.max_density_kg_m3
+    assert soft.rebound_density_kg_m3 > settled + 0.8 * (top - settled)
 
 
 @pytest.mark.slow
 def test_stress_for_the_density_scales_with_the_yield_strength(soft, tmp_path):
     stiff = _run(tmp_path, "stiff", contact={"soil": {"yield_strength": 4e5}})
-    ratio = stiff["stress_at_density_Pa"] / soft["stress_at_density_Pa"]
+    ratio = stiff.stress_at_density_Pa / soft.stress_at_density_Pa
     # sigma(rho_b) ~ Y x (a function of the packing): 4 x Y, about 4 x the stress; the packings differ a
     # little (the same fill settles differently with a softer spring), hence 25 %
     assert ratio == pytest.approx(4.0, rel=0.25)

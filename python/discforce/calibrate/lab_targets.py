@@ -199,43 +199,46 @@ def make_evaluator(tf: TargetsFile, workdir: str | Path, show: bool = False
                 c = set_params(c, {"max_density": 0.9 * c.contact.soil.density})
             if densities:
                 c = set_params(c, {"max_density": min(1.03 * max(densities), 0.95 * c.contact.soil.density)})
-            s = dem.run_compression(c, folder / "compress", show=show)
+            comp: dem.CompressionSummary = dem.run_compression(c, folder / "compress", show=show)
             for t, meta in tf.targets:
                 if meta["quantity"] == "bulk_density_at_pressure":
-                    sim[t.name] = density_at_stress(s["curve"], meta["pressure_Pa"])
+                    sim[t.name] = density_at_stress(comp, meta["pressure_Pa"])
                     se[t.name] = 0.0
                 elif meta["quantity"] == "stress_at_density":
-                    sim[t.name] = stress_at_density(s["curve"], meta["density_kg_m3"])
+                    sim[t.name] = stress_at_density(comp, meta["density_kg_m3"])
                     se[t.name] = 0.0
         if "shear" in cfgs:
-            s = dem.run_shear(cfgs["shear"], folder / "shear", show=show)
-            for key, q, deg in (("cohesion", "cohesion", False), ("phi", "friction_angle", True),
-                                ("adhesion", "adhesion", False), ("delta", "interface_friction_angle", True)):
-                unit = "_deg" if deg else "_Pa"
-                if f"{key}{unit}" in s:
-                    sim[q], se[q] = float(s[f"{key}{unit}"]), float(s[f"{key}_se{unit}"])
+            sh: dem.ShearSummary = dem.run_shear(cfgs["shear"], folder / "shear", show=show)
+            soil, steel = sh.soil_line, sh.interface_line
+            if soil is not None:
+                sim["cohesion"], se["cohesion"] = soil.cohesion_Pa, soil.cohesion_se_Pa
+                sim["friction_angle"], se["friction_angle"] = soil.phi_deg, soil.phi_se_deg
+            if steel is not None:
+                sim["adhesion"], se["adhesion"] = steel.adhesion_Pa, steel.adhesion_se_Pa
+                sim["interface_friction_angle"], se["interface_friction_angle"] = steel.delta_deg, steel.delta_se_deg
         if "cone" in cfgs:
-            s = dem.run_cone(cfgs["cone"], folder / "cone", show=show)
-            sim["cone_index"], se["cone_index"] = float(s["mean_cone_index_Pa"] or float("nan")), 0.0
+            cone: dem.ConeSummary = dem.run_cone(cfgs["cone"], folder / "cone", show=show)
+            mean = cone.mean_cone_index_Pa
+            sim["cone_index"], se["cone_index"] = float("nan") if mean is None else mean, 0.0
         return sim, se
 
     return evaluate
 
 
-def density_at_stress(curve: list[dict[str, Any]], stress: float) -> float:
+def density_at_stress(summary, stress: float) -> float:
     """The loading branch's bulk density where its stress first reaches ``stress`` (linear between records);
-    nan when it never does."""
-    rows = [(r["density_kg_m3"], r["stress_Pa"]) for r in curve if r["branch"] == "loading"]
+    nan when it never does. ``summary``: a :class:`discforce.dem.CompressionSummary`."""
+    rows = summary.branch("loading")
     for (d0, s0), (d1, s1) in zip(rows, rows[1:]):
         if s0 < stress <= s1:
             return float(d0 + (d1 - d0) * (stress - s0) / (s1 - s0))
     return float("nan")
 
 
-def stress_at_density(curve: list[dict[str, Any]], density: float) -> float:
+def stress_at_density(summary, density: float) -> float:
     """The loading branch's stress where its bulk density first reaches ``density`` (linear between
-    records); nan when it never does."""
-    rows = [(r["density_kg_m3"], r["stress_Pa"]) for r in curve if r["branch"] == "loading"]
+    records); nan when it never does. ``summary``: a :class:`discforce.dem.CompressionSummary`."""
+    rows = summary.branch("loading")
     for (d0, s0), (d1, s1) in zip(rows, rows[1:]):
         if d0 < density <= d1:
             return float(s0 + (s1 - s0) * (density - d0) / (d1 - d0))

@@ -71,23 +71,24 @@ def _shear_config(source: str | Path):
     raise ConfigError("BED_OR_CONFIG", str(source), 'expected a saved bed, a bed config or a "lab-shear" config')
 
 
-def soil_values(summary: dict[str, Any], origin: str) -> tuple[dict[str, float], dict[str, str]]:
-    """Soil fields (SI, angles in deg) and their sources from a direct shear summary (module notes)."""
-    if "cohesion_Pa" not in summary or "adhesion_Pa" not in summary:
+def soil_values(summary, origin: str) -> tuple[dict[str, float], dict[str, str]]:
+    """Soil fields (SI, angles in deg) and their sources from a direct shear summary
+    (:class:`discforce.dem.ShearSummary`; module notes)."""
+    soil, steel = summary.soil_line, summary.interface_line
+    if soil is None or steel is None:
         raise ConfigError("interface", "false", "the bridge needs both the soil-soil and the soil-steel test")
-    conf = f"{100 * summary['confidence']:g} % interval"
-    vals = {"bulk_density": float(summary["bulk_density_kg_m3"]), "cohesion": float(summary["cohesion_Pa"]),
-            "adhesion": float(summary["adhesion_Pa"]), "phi": float(summary["phi_deg"]),
-            "delta": float(summary["delta_deg"]), "surcharge": 0.0}
+    conf = f"{100 * summary.confidence:g} % interval"
+    vals = {"bulk_density": summary.bulk_density_kg_m3, "cohesion": soil.cohesion_Pa,
+            "adhesion": steel.adhesion_Pa, "phi": soil.phi_deg, "delta": steel.delta_deg, "surcharge": 0.0}
     src = {"bulk_density": f"DEM: bulk density of {origin}",
            "cohesion": "DEM direct shear, soil-soil peak line: c = {:.0f} Pa, {} [{:.0f}, {:.0f}] Pa".format(
-               vals["cohesion"], conf, *summary["cohesion_ci_Pa"]),
+               vals["cohesion"], conf, *soil.cohesion_ci_Pa),
            "adhesion": "DEM direct shear, soil-steel peak line: c_a = {:.0f} Pa, {} [{:.0f}, {:.0f}] Pa".format(
-               vals["adhesion"], conf, *summary["adhesion_ci_Pa"]),
+               vals["adhesion"], conf, *steel.adhesion_ci_Pa),
            "phi": "DEM direct shear, soil-soil peak line: phi = {:.2f} deg, {} [{:.2f}, {:.2f}] deg".format(
-               vals["phi"], conf, *summary["phi_ci_deg"]),
+               vals["phi"], conf, *soil.phi_ci_deg),
            "delta": "DEM direct shear, soil-steel peak line: delta = {:.2f} deg, {} [{:.2f}, {:.2f}] deg".format(
-               vals["delta"], conf, *summary["delta_ci_deg"]),
+               vals["delta"], conf, *steel.delta_ci_deg),
            "surcharge": "no load on the surface"}
     for key in ("cohesion", "adhesion"):
         if vals[key] < 0.0:
@@ -129,11 +130,11 @@ def soil_from_dem(source: str | Path, out: str | Path, run_dir: str | Path, *, s
     summary = dem.run_shear(cfg, run_dir, show=show)
     vals, src = soil_values(summary, origin)
     header = (f"Soil from DEM direct shear tests on {origin} (discforce soil from-dem; run folder {run_dir}).\n"
-              f"DEM contact parameters: Y = {summary['yield_strength_Pa']:.4g} Pa, cohesion energy density "
-              f"xi = {summary['cohesion_energy_density_J_m3']:g} J/m^3 soil-soil and "
-              f"{summary['adhesion_energy_density_J_m3']:g} J/m^3 soil-steel (contact force F = xi pi a^2).\n"
+              f"DEM contact parameters: Y = {summary.yield_strength_Pa:.4g} Pa, cohesion energy density "
+              f"xi = {summary.cohesion_energy_density_J_m3:g} J/m^3 soil-soil and "
+              f"{summary.adhesion_energy_density_J_m3:g} J/m^3 soil-steel (contact force F = xi pi a^2).\n"
               "c and c_a below are continuum cohesion and adhesion (Pa), fitted, not the energy densities.")
     path = write_soil_file(out, vals, src, header)
     soil_preset(str(path))  # the analytical loader accepts it (a ConfigError otherwise)
-    return {"soil_file": str(path), "values": vals, "sources": src, "shear": summary}
+    return {"soil_file": str(path), "values": vals, "sources": src, "shear": summary.model_dump(mode="json")}
 

@@ -10,6 +10,7 @@ extension ``discforce._core``; everything else is the scenarios, their runner an
     s = dem.load_disc_run_summary("runs/q45")                                     # typed summary.json
     result = dem.run_repose(dem.load_scenario("examples/repose/quick.toml"))      # angle of repose
     s = dem.run_shear(dem.load_scenario("examples/lab/shear.toml"), "runs/shear")  # laboratory tests
+    s.cohesion_Pa, s.cohesion_ci_Pa                                               # typed: dem.ShearSummary
 """
 
 from discforce.config.dem import (
@@ -40,7 +41,17 @@ from discforce.config.lab import CompressionConfig, ConeConfig, ShearConfig
 from discforce.dem.scenarios.lab_compress import run_compression
 from discforce.dem.scenarios.lab_cone import run_cone
 from discforce.dem.scenarios.lab_shear import run_shear
-from discforce.dem.summary import DiscRunSummary, RunBed, RunSetting, load_disc_run_summary, load_run_bed
+from discforce.dem.summary import (
+    CompressionSummary,
+    ConeSummary,
+    DiscRunSummary,
+    RunBed,
+    RunSetting,
+    ShearSummary,
+    load_disc_run_summary,
+    load_lab_summary,
+    load_run_bed,
+)
 
 __all__ = [
     "BedConfig", "ContactParams", "DiscRunConfig", "ReposeConfig", "load_scenario", "scenario_from_dict",
@@ -49,5 +60,6 @@ __all__ = [
     "Interrupted", "ResumeError", "RunFolder", "Scenario", "kinds", "resume", "scenario", "start",
     "FillResult", "ReposeResult", "quick_config", "run_repose",
     "DiscRunSummary", "RunSetting", "load_disc_run_summary", "RunBed", "load_run_bed",
+    "ShearSummary", "CompressionSummary", "ConeSummary", "load_lab_summary",
     "ShearConfig", "CompressionConfig", "ConeConfig", "run_shear", "run_compression", "run_cone",
 ]

@@ -80,12 +80,13 @@ def _register_builtin() -> None:
                       "a disc towed through a bed: forces, rpm, furrow, snapshots"))
     from discforce.config.lab import CompressionConfig, ConeConfig, ShearConfig
     from discforce.dem.scenarios import lab_compress, lab_cone, lab_shear
+    from discforce.dem.summary import CompressionSummary, ConeSummary, ShearSummary
 
-    register(Scenario("lab-shear", ShearConfig, dict, lab_shear.start_shear, lab_shear.resume_shear,
+    register(Scenario("lab-shear", ShearConfig, ShearSummary, lab_shear.start_shear, lab_shear.resume_shear,
                       "direct shear, soil-soil and soil-steel: peak, residual, Mohr-Coulomb fit"))
-    register(Scenario("lab-compress", CompressionConfig, dict, lab_compress.start_compress,
+    register(Scenario("lab-compress", CompressionConfig, CompressionSummary, lab_compress.start_compress,
                       lab_compress.resume_compress, "confined compression: stress against bulk density"))
-    register(Scenario("lab-cone", ConeConfig, dict, lab_cone.start_cone, lab_cone.resume_cone,
+    register(Scenario("lab-cone", ConeConfig, ConeSummary, lab_cone.start_cone, lab_cone.resume_cone,
                       "cone penetrometer: cone index against depth"))
 
 

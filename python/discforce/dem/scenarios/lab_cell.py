@@ -349,7 +349,10 @@ def entry_points(kind: str, command: str, what: str, test: Callable[..., dict[st
     * ``resume(folder, *, show=True)``: continue a run folder (``discforce dem resume``);
     * ``run(cfg, path, *, show=False)``: the test of a config object in the folder ``path`` (created; a
       rerun continues from its checkpoint, a finished one returns its summary.json; a folder of another
-      config is refused). A ``bed_file`` in the config is applied."""
+      config is refused). A ``bed_file`` in the config is applied.
+
+    ``test`` returns the typed summary (:mod:`discforce.dem.summary`); ``run`` returns it as it is,
+    ``start`` and ``resume`` (the command line's, as a disc run's) its JSON object."""
 
     def start(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
               checkpoint_every_s: float | None = None) -> dict[str, Any]:
@@ -357,15 +360,16 @@ def entry_points(kind: str, command: str, what: str, test: Callable[..., dict[st
         every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None
                                     else checkpoint_every_s)
         try:
-            return test(cfg, folder, show=show, every=every)
+            return test(cfg, folder, show=show, every=every).model_dump(mode="json")
         finally:
             folder.release()  # start_lab's folder.create took the folder's lock
 
     def resume(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
         cfg = with_bed(load_lab_config(folder))
-        return test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+        return test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval)).model_dump(
+            mode="json")
 
-    def run(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
+    def run(cfg, path: str | Path, *, show: bool = False):
         folder = RunFolder(path)
         folder.path.mkdir(parents=True, exist_ok=True)
         with folder.lock():
@@ -378,5 +382,5 @@ def entry_points(kind: str, command: str, what: str, test: Callable[..., dict[st
     resume.__doc__ = f"Continue a {what}'s run folder from its last checkpoint; returns the summary."
     run.__doc__ = (f"The {what} of a config object in the folder ``path`` (created; a rerun continues from its "
                    "checkpoint, a finished one returns its summary.json; a folder of another config is "
-                   "refused). A ``bed_file`` in the config is applied.")
+                   "refused), as its typed summary. A ``bed_file`` in the config is applied.")
     return start, resume, run

@@ -30,6 +30,7 @@ import numpy as np
 from discforce.config.lab import CompressionConfig
 from discforce.config.constants import STEEL
 from discforce.dem.runner import RunFolder
+from discforce.dem.summary import CompressionSummary, lab_summary, write_summary
 from discforce.dem.scenarios.lab_cell import (
     PLATE_MATERIAL,
     WALL_MATERIAL,
@@ -102,12 +103,12 @@ def _proceed(cfg: CompressionConfig, cell: Cell):
             runner.run_stage(int(runner.state.data["n_max"]), chunk, on_unload, "unloading")
             w.set_body_motion(cell.plate, {"kind": "fixed"})
             runner.next_stage("done")
-        return _summary(cfg, runner.state.data, w.n_particles)
+        return _summary(cfg, runner.state.data, w.n_particles).model_dump(mode="json")
 
     return proceed
 
 
-def _summary(cfg: CompressionConfig, data, n: int) -> dict[str, Any]:
+def _summary(cfg: CompressionConfig, data, n: int) -> CompressionSummary:
     rows = data["rows"]
     load = np.array([[r[1], r[2]] for r in rows if r[0] == "loading"])
     unload = np.array([[r[1], r[2]] for r in rows if r[0] == "unloading"])
@@ -124,7 +125,7 @@ def _summary(cfg: CompressionConfig, data, n: int) -> dict[str, Any]:
     if unload.size:
         zero = np.nonzero(unload[:, 1] <= 0.0)[0]
         rebound = float(unload[zero[0], 0]) if zero.size else None
-    return {"kind": "lab-compress", "bulk_density_kg_m3": target, "stress_at_density_Pa": stress,
+    return CompressionSummary.model_validate({"kind": "lab-compress", "bulk_density_kg_m3": target, "stress_at_density_Pa": stress,
             "yield_strength_Pa": cfg.contact.soil.yield_strength,
             "stress_over_yield_strength": None if stress is None else stress / cfg.contact.soil.yield_strength,
             "max_density_kg_m3": float(load[:, 0].max()) if load.size else None,
@@ -132,21 +133,22 @@ def _summary(cfg: CompressionConfig, data, n: int) -> dict[str, Any]:
             "settled_density_kg_m3": float(data.get("settled_density_kg_m3", float("nan"))),
             "rebound_density_kg_m3": rebound, "particles": int(n), "particle_radius_m": cfg.r_max,
             "cell_diameter_m": cfg.cell_diameter, "time_step_s": float(data["time_step_s"]),
-            "curve": [{"branch": b, "density_kg_m3": d, "stress_Pa": s} for b, d, s in rows]}
+            "curve": [{"branch": b, "density_kg_m3": d, "stress_Pa": s} for b, d, s in rows]})
 
 
-def compress(cfg: CompressionConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> dict[str, Any]:
+def compress(cfg: CompressionConfig, folder: RunFolder, *, show: bool = True,
+             every: float = 120.0) -> CompressionSummary:
     """Run (or continue) the compression test of ``cfg`` in ``folder``; returns and writes summary.json."""
     if folder.summary.is_file():
-        return json.loads(folder.summary.read_text())
+        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
     cell = compression_cell(cfg)
 
     def build(name, k):
         return new_sample(cfg, cell, cfg.sample_height, cfg.seed + k)
 
     done = run_samples(folder, cfg, ["sample"], build, _proceed(cfg, cell), show=show, every=every)
-    summary = done["sample"]
-    folder.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    summary = lab_summary(done["sample"], str(folder.path / "samples.json"))
+    write_summary(summary, folder.summary)
     return summary
 
 

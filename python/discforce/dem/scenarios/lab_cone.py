@@ -29,6 +29,7 @@ import numpy as np
 from discforce.config.constants import STEEL
 from discforce.config.lab import ConeConfig
 from discforce.dem.runner import RunFolder
+from discforce.dem.summary import ConeSummary, lab_summary, write_summary
 from discforce.dem.scenarios.bed import surface_tops
 from discforce.dem.scenarios.lab_cell import (
     DECISION_INTERVAL,
@@ -119,12 +120,12 @@ def _proceed(cfg: ConeConfig, cell: Cell):
                              steps_for(0.25 * cfg.depth_step / cfg.penetration_speed, dt), on, "penetrate")
             w.set_body_motion(cone_body, {"kind": "fixed"})
             runner.next_stage("done")
-        return _summary(cfg, runner.state.data, w.n_particles)
+        return _summary(cfg, runner.state.data, w.n_particles).model_dump(mode="json")
 
     return proceed
 
 
-def _summary(cfg: ConeConfig, data, n: int) -> dict[str, Any]:
+def _summary(cfg: ConeConfig, data, n: int) -> ConeSummary:
     rows = np.array(data["rows"], dtype=float)
     edges = np.arange(0.0, cfg.max_depth + 0.5 * cfg.depth_step, cfg.depth_step)
     profile = []
@@ -135,27 +136,28 @@ def _summary(cfg: ConeConfig, data, n: int) -> dict[str, Any]:
                             "cone_index_sd_Pa": float(rows[sel, 1].std()), "records": int(sel.sum())})
     ratio = cfg.size_ratio
     deep = rows[rows[:, 0] >= 0.0, 1] if rows.size else np.zeros(0)  # the cone wholly in the soil
-    return {"kind": "lab-cone", "bulk_density_kg_m3": cfg.bulk_density, "cone_diameter_m": cfg.cone_diameter,
+    return ConeSummary.model_validate({"kind": "lab-cone", "bulk_density_kg_m3": cfg.bulk_density, "cone_diameter_m": cfg.cone_diameter,
             "particle_diameter_m": 2.0 * cfg.r_max, "size_ratio": ratio,
             "size_ratio_note": (f"the cone is {ratio:.2g} particle diameters wide (below {SMALL_RATIO:g}): the index "
                                 "measures single particles as much as the soil") if ratio < SMALL_RATIO else "",
             "mean_cone_index_Pa": float(deep.mean()) if deep.size else None,
             "surface_m": float(data["surface_m"]), "compact_pressure_Pa": data.get("compact_pressure_Pa"),
             "particles": int(n), "time_step_s": float(data["time_step_s"]), "profile": profile,
-            "records": [[float(a), float(b)] for a, b in rows]}
+            "records": [[float(a), float(b)] for a, b in rows]})
 
 
-def cone_test(cfg: ConeConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> dict[str, Any]:
+def cone_test(cfg: ConeConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> ConeSummary:
     """Run (or continue) the cone test of ``cfg`` in ``folder``; returns and writes summary.json."""
     if folder.summary.is_file():
-        return json.loads(folder.summary.read_text())
+        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
     cell = cone_cell(cfg)
 
     def build(name, k):
         return new_sample(cfg, cell, cfg.sample_height, cfg.seed + k)
 
-    summary = run_samples(folder, cfg, ["sample"], build, _proceed(cfg, cell), show=show, every=every)["sample"]
-    folder.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    done = run_samples(folder, cfg, ["sample"], build, _proceed(cfg, cell), show=show, every=every)
+    summary = lab_summary(done["sample"], str(folder.path / "samples.json"))
+    write_summary(summary, folder.summary)
     return summary
 
 

@@ -63,6 +63,7 @@ from discforce.config.constants import G, STEEL
 from discforce.config.lab import ShearConfig
 from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_mohr_coulomb, peak_and_residual
 from discforce.dem.runner import RunFolder
+from discforce.dem.summary import ShearSummary, lab_summary, write_summary
 from discforce.dem.scenarios.lab_cell import (
     WALL_MATERIAL,
     Cell,
@@ -214,7 +215,7 @@ def _proceed(cfg: ShearConfig):
     return proceed
 
 
-def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> ShearSummary:
     """The Mohr-Coulomb lines of the finished samples (module notes)."""
     out: dict[str, Any] = {"kind": "lab-shear", "bulk_density_kg_m3": cfg.bulk_density,
                            "cohesion_energy_density_J_m3": cfg.contact.soil_soil.cohesion_energy_density,
@@ -230,18 +231,22 @@ def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dic
         sig_r = np.array([s["residual_normal_stress_Pa"] for s in rows])
         peak = np.array([s["peak_shear_Pa"] for s in rows])
         resid = np.array([s["residual_shear_Pa"] for s in rows])
-        out.update(fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name))
+        line = fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name)
+        if test == "interface":  # the top level's n_points and residual_sd_Pa are the soil-soil line's
+            line["interface_n_points"] = line.pop("n_points")
+            line["interface_residual_sd_Pa"] = line.pop("residual_sd_Pa")
+        out.update(line)
         res_fit = fit_mohr_coulomb(sig_r, resid, cfg.confidence).to_dict(c_name, phi_name)
         out["residual" if test == "soil" else "interface_residual"] = res_fit
         out[key] = [[float(a), float(b), float(c)] for a, b, c in zip(sig, peak, resid)]
         out[f"{key}_residual_normal_stress_Pa"] = [float(x) for x in sig_r]
-    return out
+    return ShearSummary.model_validate(out)
 
 
-def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> dict[str, Any]:
+def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> ShearSummary:
     """Run (or continue) every sample of ``cfg`` in ``folder``; returns and writes summary.json."""
     if folder.summary.is_file():
-        return json.loads(folder.summary.read_text())
+        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
     cells = {"soil": shear_cell(cfg, False), "interface": shear_cell(cfg, True)}
 
     def build(name, k):
@@ -251,7 +256,7 @@ def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: floa
 
     samples = run_samples(folder, cfg, sample_names(cfg), build, _proceed(cfg), show=show, every=every)
     summary = summarize_shear(cfg, samples)
-    folder.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    write_summary(summary, folder.summary)
     return summary
 
 
