@@ -105,6 +105,9 @@ def test_the_summary_is_typed_and_its_json_keys_are_the_documented_ones(tmp_path
     assert s.soil_line.n_points == 4 and s.interface_line.n_points == 3
     assert s.soil_line.residual_sd_Pa != s.interface_line.residual_sd_Pa
     assert len(s.points) == 4 and len(s.interface_points) == 3
+    soil_only = summarize_shear(cfg, {k: v for k, v in samples.items() if k.startswith("soil")})
+    assert soil_only.interface_line is None and soil_only.soil_line == s.soil_line
+    assert "adhesion_Pa" not in dem.summary_json(soil_only) and "cohesion_Pa" in dem.summary_json(soil_only)
     folder = tmp_path / "run"
     folder.mkdir()
     write_summary(s, folder / "summary.json")

@@ -136,5 +136,5 @@ def soil_from_dem(source: str | Path, out: str | Path, run_dir: str | Path, *, s
               "c and c_a below are continuum cohesion and adhesion (Pa), fitted, not the energy densities.")
     path = write_soil_file(out, vals, src, header)
     soil_preset(str(path))  # the analytical loader accepts it (a ConfigError otherwise)
-    return {"soil_file": str(path), "values": vals, "sources": src, "shear": summary.model_dump(mode="json")}
+    return {"soil_file": str(path), "values": vals, "sources": src, "shear": dem.summary_json(summary)}
 

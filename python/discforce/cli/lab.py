@@ -40,7 +40,7 @@ def shear_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
              f"{s['yield_strength_Pa']:.3g} Pa, xi soil-soil {s['cohesion_energy_density_J_m3']:g} J/m^3 "
              f"(F = xi pi a^2), soil-steel {s['adhesion_energy_density_J_m3']:g} J/m^3; {wall:.0f} s"]
     conf = f"{100 * s['confidence']:g} %"
-    if "cohesion_Pa" in s:
+    if s.get("cohesion_Pa") is not None:
         lines.append(f"  soil-soil (peak):     c   = {s['cohesion_Pa']:8.0f} Pa {_interval(*s['cohesion_ci_Pa'], '.0f')}, "
                      f"phi   = {s['phi_deg']:5.1f} deg {_interval(*s['phi_ci_deg'], '.1f')} ({conf})")
         r = s["residual"]
@@ -48,7 +48,7 @@ def shear_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
                      f"phi   = {r['phi_deg']:5.1f} deg {_interval(*r['phi_ci_deg'], '.1f')}")
         for (sig, peak, res), sig_r in zip(s["points"], s["points_residual_normal_stress_Pa"]):
             lines.append(f"    sigma_n {sig:9.0f} Pa: peak {peak:9.0f} Pa; residual {res:9.0f} Pa at {sig_r:9.0f} Pa")
-    if "adhesion_Pa" in s:
+    if s.get("adhesion_Pa") is not None:
         lines.append(f"  soil-steel (peak):    c_a = {s['adhesion_Pa']:8.0f} Pa {_interval(*s['adhesion_ci_Pa'], '.0f')}, "
                      f"delta = {s['delta_deg']:5.1f} deg {_interval(*s['delta_ci_deg'], '.1f')} ({conf})")
         for (sig, peak, res), sig_r in zip(s["interface_points"], s["interface_points_residual_normal_stress_Pa"]):

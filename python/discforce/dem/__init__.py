@@ -51,6 +51,7 @@ from discforce.dem.summary import (
     load_disc_run_summary,
     load_lab_summary,
     load_run_bed,
+    summary_json,
 )
 
 __all__ = [
@@ -60,6 +61,6 @@ __all__ = [
     "Interrupted", "ResumeError", "RunFolder", "Scenario", "kinds", "resume", "scenario", "start",
     "FillResult", "ReposeResult", "quick_config", "run_repose",
     "DiscRunSummary", "RunSetting", "load_disc_run_summary", "RunBed", "load_run_bed",
-    "ShearSummary", "CompressionSummary", "ConeSummary", "load_lab_summary",
+    "ShearSummary", "CompressionSummary", "ConeSummary", "load_lab_summary", "summary_json",
     "ShearConfig", "CompressionConfig", "ConeConfig", "run_shear", "run_compression", "run_cone",
 ]

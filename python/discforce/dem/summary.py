@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from discforce.errors import ConfigError
 
 __all__ = ["RunSetting", "RunTiming", "DiscRunSummary", "RunBed", "load_disc_run_summary", "load_run_bed",
-           "write_summary", "SoilLine", "InterfaceLine", "ShearSummary", "CurvePoint", "CompressionSummary",
+           "write_summary", "summary_json", "SoilLine", "InterfaceLine", "ShearSummary", "CurvePoint", "CompressionSummary",
            "ProfilePoint", "ConeSummary", "LabSummary", "load_lab_summary"]
 
 
@@ -152,6 +152,8 @@ class ShearSummary(_Result):
     the lines through the residual stresses; ``points`` and ``interface_points`` hold (sigma_n at the
     peak, peak tau, residual tau) per sample, the residual's own sigma_n in
     ``*_residual_normal_stress_Pa``. xi (the cohesion energy density, F = xi pi a^2) is an input."""
+
+    OMIT_NONE: ClassVar[bool] = True  # summary.json has only the lines of the tests that ran
 
     kind: Literal["lab-shear"] = "lab-shear"
     bulk_density_kg_m3: float
@@ -290,11 +292,17 @@ def load_lab_summary(folder: str | Path) -> LabSummary:
     return lab_summary(data, str(path))
 
 
+def summary_json(summary: BaseModel) -> dict[str, Any]:
+    """A typed summary as its JSON object; a summary whose class sets ``OMIT_NONE`` leaves out the
+    fields it has no value for (a shear summary without the interface test has no ``adhesion_Pa``)."""
+    return summary.model_dump(mode="json", exclude_none=bool(getattr(summary, "OMIT_NONE", False)))
+
+
 def write_summary(summary: BaseModel, path: str | Path) -> None:
     """Write a typed summary as JSON (atomically: a temporary file renamed over the old one)."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(summary.model_dump(mode="json"), indent=2) + "\n")
+    tmp.write_text(json.dumps(summary_json(summary), indent=2) + "\n")
     tmp.replace(path)
 
 

@@ -49,6 +49,7 @@ from discforce.config.constants import G, GRAVITY, SOIL, STEEL
 from discforce.dem.engine import Shape, World, materials_and_pairs, rms_speed
 from discforce.dem.runner import RunFolder, RunState, Runner, ResumeError, checkpoint_interval, threads_for
 from discforce.dem.scenarios.bed import PLATE_MATERIAL, random_positions, sample_radii
+from discforce.dem.summary import summary_json
 from discforce.errors import ConfigError
 
 __all__ = [
@@ -360,14 +361,13 @@ def entry_points(kind: str, command: str, what: str, test: Callable[..., dict[st
         every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None
                                     else checkpoint_every_s)
         try:
-            return test(cfg, folder, show=show, every=every).model_dump(mode="json")
+            return summary_json(test(cfg, folder, show=show, every=every))
         finally:
             folder.release()  # start_lab's folder.create took the folder's lock
 
     def resume(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
         cfg = with_bed(load_lab_config(folder))
-        return test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval)).model_dump(
-            mode="json")
+        return summary_json(test(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval)))
 
     def run(cfg, path: str | Path, *, show: bool = False):
         folder = RunFolder(path)
