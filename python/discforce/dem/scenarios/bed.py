@@ -132,7 +132,7 @@ def sample_radii(psd, mass: float, density: float, rng: np.random.Generator) -> 
 
 def random_positions(radii: np.ndarray, length: float, width: float, floor_z: float, solid_fraction: float,
                      rng: np.random.Generator, max_tries: int = 1000, *,
-                     periodic: bool = False) -> tuple[np.ndarray, float]:
+                     periodic: bool = False, cylinder_radius: float | None = None) -> tuple[np.ndarray, float]:
     """Centres of a random, non-overlapping fill of the box [0, L] x [0, W] above ``floor_z``, and its top.
 
     Random sequential insertion, largest particles first: the fill box is as high as makes the solid
@@ -143,15 +143,26 @@ def random_positions(radii: np.ndarray, length: float, width: float, floor_z: fl
     place in ``max_tries`` tries, the box grows by one layer of particles and the insertion goes on.
     ``periodic``: x and y are periodic (a bed tile): no walls there, centres anywhere in [0, L) x [0, W),
     and gaps measured to the nearest image.
+
+    With ``cylinder_radius`` R the fill is a cylinder of radius R about the z axis instead of the box (a
+    laboratory cell; ``length`` and ``width`` are not used): a try's centre lies at the radius
+    R_b sqrt(u) and the angle 2 pi u' (uniform over the disc of R_b = R - r - gap).
     """
     r = np.asarray(radii, dtype=float)
     n = r.size
     r_max = float(r.max())
     gap = FILL_GAP * r_max
     volume = float(_volumes(r).sum())
-    height = max(volume / (solid_fraction * length * width), 2.0 * r_max + 2.0 * gap)
-    if length <= 2.0 * (r_max + gap) or width <= 2.0 * (r_max + gap):
-        raise ConfigError("bed.psd", r_max, "the largest particle does not fit the bin")
+    if cylinder_radius is None:
+        height = max(volume / (solid_fraction * length * width), 2.0 * r_max + 2.0 * gap)
+        if length <= 2.0 * (r_max + gap) or width <= 2.0 * (r_max + gap):
+            raise ConfigError("bed.psd", r_max, "the largest particle does not fit the bin")
+    else:
+        if cylinder_radius - r_max - gap <= 0.0:
+            raise ConfigError("psd", r_max, "the largest particle does not fit the cell")
+        height = max(volume / (solid_fraction * math.pi * cylinder_radius ** 2), 2.0 * r_max + 2.0 * gap)
+    if periodic and cylinder_radius is not None:
+        raise ValueError("a periodic fill is a box, not a cylinder")
     cell = 2.0 * r_max + gap
     # along a periodic axis the cells divide the period exactly (each at least `cell` wide)
     ncx, ncy = max(1, int(length // cell)), max(1, int(width // cell))
@@ -174,10 +185,16 @@ def random_positions(radii: np.ndarray, length: float, width: float, floor_z: fl
         lo = np.array([side, side, floor_z + ri + gap])
         placed = False
         while not placed:
-            hi = np.array([length - side, width - side, floor_z + height - ri - gap])
-            cand = lo + rng.random((max_tries, 3)) * np.maximum(hi - lo, 0.0)
-            if periodic:
-                cand[:, :2] %= period[:2]
+            if cylinder_radius is None:
+                hi = np.array([length - side, width - side, floor_z + height - ri - gap])
+                cand = lo + rng.random((max_tries, 3)) * np.maximum(hi - lo, 0.0)
+                if periodic:
+                    cand[:, :2] %= period[:2]
+            else:
+                u = rng.random((max_tries, 3))
+                rho, th = (cylinder_radius - ri - gap) * np.sqrt(u[:, 0]), 2.0 * math.pi * u[:, 1]
+                z = floor_z + ri + gap + u[:, 2] * max(height - 2.0 * (ri + gap), 0.0)
+                cand = np.column_stack([rho * np.cos(th), rho * np.sin(th), z])
             for c in cand:
                 key = (min(int(c[0] // cx), ncx - 1) if periodic else int(c[0] // cx),
                        min(int(c[1] // cy), ncy - 1) if periodic else int(c[1] // cy), int(c[2] // cell))
