@@ -62,3 +62,26 @@ def test_peak_and_residual_of_a_record_with_a_peak():
     assert peak == pytest.approx(9500.0, rel=1e-9)
     assert at == pytest.approx(0.005, abs=1e-12)
     assert res == pytest.approx(7e3, rel=1e-12) and se == pytest.approx(0.0, abs=1e-9)
+
+
+def _noisy(rng, sigma, f, sd):
+    return f(sigma) + sd * rng.standard_normal(sigma.size)
+
+
+def test_a_curved_cohesionless_envelope_gives_a_line_with_an_intercept():
+    """Points of tau = A (sigma / 25 kPa)^0.75 (no strength at zero stress), 20 of them between 10 and
+    40 kPa with 1.2 kPa of noise (the quick-scale shear test's stresses and scatter): the straight line
+    has an intercept c whose interval excludes 0, yet the power law through the origin fits as well and
+    recovers b; on a straight line with c = 20 kPa the power law fits clearly worse."""
+    from discforce.dem.post.mohr_coulomb import fit_curved_envelope
+
+    rng = np.random.default_rng(11)
+    sigma = np.repeat([10e3, 15e3, 20e3, 30e3, 40e3], 4)
+    curved = _noisy(rng, sigma, lambda s: 19e3 * (s / 25e3) ** 0.75, 1.2e3)
+    line = fit_mohr_coulomb(sigma, curved)
+    assert line.cohesion_ci[0] > 0  # a "cohesion" the soil does not have
+    env = fit_curved_envelope(sigma, curved)
+    assert env.fits_as_well_as_line and env.b_ci[0] < 0.75 < env.b_ci[1]
+    straight = _noisy(rng, sigma, lambda s: 20e3 + s * np.tan(np.radians(30.0)), 0.3e3)
+    env2 = fit_curved_envelope(sigma, straight)
+    assert not env2.fits_as_well_as_line and env2.residual_sd > 1.1 * fit_mohr_coulomb(sigma, straight).residual_sd

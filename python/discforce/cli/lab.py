@@ -43,6 +43,13 @@ def shear_lines(s: dict[str, Any], folder: Path, wall: float) -> list[str]:
     if s.get("cohesion_Pa") is not None:
         lines.append(f"  soil-soil (peak):     c   = {s['cohesion_Pa']:8.0f} Pa {_interval(*s['cohesion_ci_Pa'], '.0f')}, "
                      f"phi   = {s['phi_deg']:5.1f} deg {_interval(*s['phi_ci_deg'], '.1f')} ({conf})")
+        ce = s.get("curved_envelope")
+        if ce is not None:
+            verdict = ("fits as well as the line: these normal stresses cannot tell c from curvature (test lower "
+                       "ones)" if ce["fits_as_well_as_line"] else "fits worse than the line")
+            lines.append(f"  through the origin:   tau = {ce['A_Pa']:.0f} Pa (sigma_n / {ce['reference_stress_Pa']:.0f} Pa)"
+                         f"^{ce['b']:.3f} {_interval(*ce['b_ci'], '.3f')}, residual sd {ce['residual_sd_Pa']:.0f} Pa "
+                         f"against the line's {s['residual_sd_Pa']:.0f} Pa: {verdict}")
         r = s["residual"]
         lines.append(f"  soil-soil (residual): c   = {r['cohesion_Pa']:8.0f} Pa {_interval(*r['cohesion_ci_Pa'], '.0f')}, "
                      f"phi   = {r['phi_deg']:5.1f} deg {_interval(*r['phi_ci_deg'], '.1f')}")

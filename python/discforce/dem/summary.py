@@ -151,7 +151,9 @@ class ShearSummary(_Result):
     ``interface_n_points``, ``interface_residual_sd_Pa``). ``residual`` and ``interface_residual`` are
     the lines through the residual stresses; ``points`` and ``interface_points`` hold (sigma_n at the
     peak, peak tau, residual tau) per sample, the residual's own sigma_n in
-    ``*_residual_normal_stress_Pa``. xi (the cohesion energy density, F = xi pi a^2) is an input."""
+    ``*_residual_normal_stress_Pa``. ``curved_envelope``: the power law through the origin fitted to the
+    soil-soil peaks beside the line (:func:`discforce.dem.post.mohr_coulomb.fit_curved_envelope`). xi (the
+    cohesion energy density, F = xi pi a^2) is an input."""
 
     OMIT_NONE: ClassVar[bool] = True  # summary.json has only the lines of the tests that ran
 
@@ -172,6 +174,7 @@ class ShearSummary(_Result):
     n_points: int | None = None
     residual_sd_Pa: float | None = None
     residual: SoilLine | None = None
+    curved_envelope: dict[str, Any] | None = None  # tau = A (sigma/sigma_ref)^b of the peaks (mohr_coulomb)
     points: list[list[float]] | None = None
     points_residual_normal_stress_Pa: list[float] | None = None
     adhesion_Pa: float | None = None

@@ -8,6 +8,15 @@ degrees of freedom: c +- t se(c) and phi = atan(tan(phi) +- t se(tan phi)). With
 there is one degree of freedom (t = 12.7 at 95 %): the intervals are wide, as they are honestly;
 replicates or more normal stresses narrow them.
 
+A straight line is not the only envelope a granular soil gives: over a range of normal stresses its
+envelope is often curved, concave, and passes through the origin, tau = A (sigma_n / sigma_ref)^b with
+b < 1 (de Mello 1977, Geotechnique 27(3), 279-355, for rockfill and gravels). A line fitted to such points
+has a positive intercept c although the soil has no strength at zero normal stress: the intercept is the
+curvature, not cohesion. :func:`fit_curved_envelope` fits that power law (through the origin, two
+parameters like the line) so the two can be compared on the same points: when the curved envelope fits
+them within :data:`CURVATURE_TOLERANCE` of the line's residual scatter, the points cannot tell a
+cohesion from a curved envelope, and only shear tests at lower normal stresses can.
+
 A record of shear stress against displacement gives the **peak** (the largest value of the record
 smoothed by a centred running mean of :data:`PEAK_SMOOTHING` records, so one noisy record does not make
 the peak) and the **residual** (the mean over the last ``residual_fraction`` of the displacement, with
@@ -22,10 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MohrCoulombFit", "fit_mohr_coulomb", "peak_and_residual", "PEAK_SMOOTHING", "RESIDUAL_BATCHES"]
+__all__ = ["MohrCoulombFit", "fit_mohr_coulomb", "CurvedEnvelope", "fit_curved_envelope", "peak_and_residual",
+           "PEAK_SMOOTHING", "RESIDUAL_BATCHES", "CURVATURE_TOLERANCE"]
 
 PEAK_SMOOTHING = 3  # records in the running mean before taking the peak (choice)
 RESIDUAL_BATCHES = 5  # batches for the residual's standard error (choice: at least 4 degrees of freedom)
+CURVATURE_TOLERANCE = 1.1  # curved envelope's residual sd within this factor of the line's: no cohesion
+                           # told from curvature (choice: two 2-parameter fits, not nested, so no F test)
 
 
 @dataclass(frozen=True)
@@ -83,6 +95,52 @@ def fit_mohr_coulomb(sigma: np.ndarray, tau: np.ndarray, confidence: float = 0.9
     phi_ci = (math.atan(max(lo, 0.0)), math.atan(hi))
     return MohrCoulombFit(cohesion=c, phi=math.atan(m), cohesion_ci=(c - q * c_se, c + q * c_se), phi_ci=phi_ci,
                           cohesion_se=c_se, slope_se=m_se, confidence=confidence, n=int(s.size), residual_sd=sd)
+
+
+@dataclass(frozen=True)
+class CurvedEnvelope:
+    """tau = A (sigma_n / sigma_ref)^b through the origin (module notes): A (Pa) at the reference stress
+    sigma_ref (the points' mean normal stress), the exponent b with its interval, the points' scatter about
+    it (Pa), and whether it fits as well as the straight line (the line's intercept is then not a cohesion
+    these points can show)."""
+
+    a: float
+    b: float
+    b_ci: tuple[float, float]
+    reference_stress: float
+    residual_sd: float
+    n: int
+    fits_as_well_as_line: bool
+
+    def to_dict(self) -> dict[str, object]:
+        return {"A_Pa": self.a, "b": self.b, "b_ci": list(self.b_ci), "reference_stress_Pa": self.reference_stress,
+                "residual_sd_Pa": self.residual_sd, "n_points": self.n,
+                "fits_as_well_as_line": self.fits_as_well_as_line}
+
+
+def fit_curved_envelope(sigma: np.ndarray, tau: np.ndarray, confidence: float = 0.95) -> CurvedEnvelope:
+    """Least-squares power law tau = A (sigma / sigma_ref)^b through the points (Pa), by
+    :func:`scipy.optimize.curve_fit`, with a Student-t interval on b (n - 2 degrees of freedom), compared
+    with the straight line of :func:`fit_mohr_coulomb` on the same points (module notes). Needs positive
+    normal and shear stresses."""
+    from scipy import optimize, stats
+
+    s = np.asarray(sigma, dtype=float)
+    t = np.asarray(tau, dtype=float)
+    line = fit_mohr_coulomb(s, t, confidence)
+    if np.any(s <= 0.0) or np.any(t <= 0.0):
+        raise ValueError("a power-law envelope needs positive normal and shear stresses")
+    ref = float(s.mean())
+    # start from the log-log line, then least squares in tau itself (the noise is in tau, not log tau)
+    b0, loga0 = np.polyfit(np.log(s / ref), np.log(t), 1)
+    (a, b), cov = optimize.curve_fit(lambda x, a, b: a * (x / ref) ** b, s, t, p0=(math.exp(loga0), b0))
+    dof = s.size - 2
+    resid = t - a * (s / ref) ** b
+    sd = float(np.sqrt(np.sum(resid ** 2) / dof))
+    q = float(stats.t.ppf(0.5 + 0.5 * confidence, dof))
+    b_se = float(math.sqrt(cov[1, 1]))
+    return CurvedEnvelope(float(a), float(b), (float(b) - q * b_se, float(b) + q * b_se), ref, sd, int(s.size),
+                          bool(sd <= CURVATURE_TOLERANCE * line.residual_sd))
 
 
 def peak_and_residual(displacement: np.ndarray, tau: np.ndarray, residual_fraction: float

@@ -61,7 +61,7 @@ import numpy as np
 
 from discforce.config.constants import G, STEEL
 from discforce.config.lab import ShearConfig
-from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_mohr_coulomb, peak_and_residual
+from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_curved_envelope, fit_mohr_coulomb, peak_and_residual
 from discforce.dem.runner import RunFolder
 from discforce.dem.summary import ShearSummary, lab_summary, write_summary
 from discforce.dem.scenarios.lab_cell import (
@@ -236,6 +236,8 @@ def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> She
             line["interface_n_points"] = line.pop("n_points")
             line["interface_residual_sd_Pa"] = line.pop("residual_sd_Pa")
         out.update(line)
+        if test == "soil" and np.all(sig > 0) and np.all(peak > 0):
+            out["curved_envelope"] = fit_curved_envelope(sig, peak, cfg.confidence).to_dict()
         res_fit = fit_mohr_coulomb(sig_r, resid, cfg.confidence).to_dict(c_name, phi_name)
         out["residual" if test == "soil" else "interface_residual"] = res_fit
         out[key] = [[float(a), float(b), float(c)] for a, b, c in zip(sig, peak, resid)]
