@@ -160,6 +160,11 @@ pub(crate) struct Pipeline {
     pub scratch: Scratch,
     /// whether any particle is frozen (set at every rebuild and sync: freezing forces a rebuild)
     pub any_frozen: bool,
+    /// per pair-loop block and per particle chunk: idle until the next rebuild ([`Pipeline::mark_idle`])
+    pub idle_blocks: Vec<bool>,
+    pub idle_chunks: Vec<bool>,
+    /// whether to skip idle blocks and chunks (always, but for the test that compares the bits)
+    pub skip_idle: bool,
     /// cached stability limit (f64 bits; NO_LIMIT when not computed)
     limit_cache: AtomicU64,
     threads: usize,
@@ -177,6 +182,9 @@ impl Pipeline {
             bc_chunk: Vec::new(),
             scratch: Scratch::default(),
             any_frozen: false,
+            idle_blocks: Vec::new(),
+            idle_chunks: Vec::new(),
+            skip_idle: true,
             limit_cache: AtomicU64::new(NO_LIMIT),
             threads: 1,
             pool: None,
@@ -203,6 +211,9 @@ impl Pipeline {
             .collect();
         self.mass_factor = state.materials.iter().map(|m| m.mass_factor()).collect();
         self.any_frozen = state.particles.any_frozen();
+        // skipping needs the flags of the lists in use: the next rebuild sets them
+        self.idle_blocks.clear();
+        self.idle_chunks.clear();
         self.index_body_contacts(state);
         self.scratch
             .resize(state.particles.len().div_ceil(CHUNK), state.bodies.len());
@@ -216,6 +227,57 @@ impl Pipeline {
         self.bc_chunk = (0..=nch)
             .map(|c| bc.partition_point(|e| (e.particle as usize) < c * CHUNK) as u32)
             .collect();
+    }
+
+    /// After a rebuild, with frozen particles: mark the pair-loop blocks whose particles no candidate
+    /// pair touches (no pair in their rows, none of them a partner of another row) and that hold no
+    /// sphere-body candidate and no active particle, and the particle chunks that are all frozen with
+    /// no sphere-body candidate. Until the next rebuild nothing can act on them (pairs and body
+    /// contacts come only from the lists, and freezing or waking forces a rebuild), so the step skips
+    /// them: a mostly frozen world costs what its active part costs, not a pass over every particle.
+    /// The accumulators of the idle blocks are zeroed here, once, as the step would have zeroed them.
+    /// The bits are those of a step that visits every particle.
+    pub(crate) fn mark_idle(&mut self, s: &mut State) {
+        self.idle_blocks.clear();
+        self.idle_chunks.clear();
+        let n = s.particles.len();
+        if !self.any_frozen || n == 0 || !self.skip_idle {
+            return;
+        }
+        let nl = &s.contacts.pairs;
+        let (bs, p) = (nl.block, &mut s.particles);
+        let mut idle = vec![true; n.div_ceil(bs)];
+        for i in 0..n {
+            if !p.frozen[i] {
+                idle[i / bs] = false;
+            }
+            let (lo, hi) = (nl.offsets[i] as usize, nl.offsets[i + 1] as usize);
+            if hi > lo {
+                idle[i / bs] = false;
+                for &j in &nl.j[lo..hi] {
+                    idle[(j & crate::state::contacts::PAIR_INDEX) as usize / bs] = false;
+                }
+            }
+        }
+        for e in &s.contacts.bodies {
+            idle[e.particle as usize / bs] = false;
+        }
+        for (b, _) in idle.iter().enumerate().filter(|(_, &q)| q) {
+            for k in b * bs..((b + 1) * bs).min(n) {
+                p.force[k] = DVec3::ZERO;
+                p.torque[k] = DVec3::ZERO;
+                p.roll[k] = 0.0;
+            }
+        }
+        let nch = n.div_ceil(CHUNK);
+        let chunks = (0..nch)
+            .map(|c| {
+                self.bc_chunk[c] == self.bc_chunk[c + 1]
+                    && p.frozen[c * CHUNK..((c + 1) * CHUNK).min(n)].iter().all(|&f| f)
+            })
+            .collect();
+        self.idle_blocks = idle;
+        self.idle_chunks = chunks;
     }
 
     /// Forget the cached stability limit (particles, bodies or materials changed).
@@ -373,6 +435,7 @@ impl Pipeline {
                 dt,
                 run: self.scratch.kernel,
                 image,
+                idle: &self.idle_blocks,
             };
             for colour in 0..2 {
                 let count = (nblocks + 1 - colour) / 2;
@@ -436,6 +499,7 @@ impl Pipeline {
                 out_body: SyncPtr::new(&mut self.scratch.chunk_body),
                 pts: SyncPtr::new(&mut self.scratch.chunk_pts),
                 rolls: SyncPtr::new(&mut self.scratch.chunk_roll),
+                idle: &self.idle_chunks,
             };
             // SAFETY: chunk c touches particles [c CHUNK, (c+1) CHUNK), its own body contacts and
             // its own output slots only.

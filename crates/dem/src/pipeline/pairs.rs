@@ -30,6 +30,9 @@ pub(crate) struct PairCtx<'a> {
     pub run: fn(&mut Batch, f64),
     /// the minimum image of separations (periodic axes)
     pub image: MinImage,
+    /// per block: idle (no candidate pair touches its particles; see `Pipeline::mark_idle`); empty
+    /// when no block is idle
+    pub idle: &'a [bool],
 }
 
 impl PairCtx<'_> {
@@ -43,12 +46,22 @@ impl PairCtx<'_> {
     pub(crate) unsafe fn block<const PERIODIC: bool>(&self, b: usize, zero: bool) {
         let start = b * self.block;
         let end = ((b + 1) * self.block).min(self.n);
+        let idle = |q: usize| self.idle.get(q).copied().unwrap_or(false);
         if zero {
-            for k in start..((b + 2) * self.block).min(self.n) {
-                *self.force.at(k) = DVec3::ZERO;
-                *self.torque.at(k) = DVec3::ZERO;
-                *self.roll.at(k) = 0.0;
+            // an idle block's accumulators are zero already and nothing adds to them
+            for q in [b, b + 1] {
+                if idle(q) {
+                    continue;
+                }
+                for k in q * self.block..((q + 1) * self.block).min(self.n) {
+                    *self.force.at(k) = DVec3::ZERO;
+                    *self.torque.at(k) = DVec3::ZERO;
+                    *self.roll.at(k) = 0.0;
+                }
             }
+        }
+        if idle(b) {
+            return;
         }
         // closed contacts are gathered into a batch of LANES and evaluated together (the contact
         // law is branch-free, so the batch loop is vectorised); results are scattered in the

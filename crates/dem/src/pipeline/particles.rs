@@ -45,6 +45,9 @@ pub(crate) struct ChunkCtx<'a> {
     /// per chunk: (particle, body, mu_r F_n^s r_con) of the sphere-body contacts with a rolling
     /// torque, in particle order (their reaction goes to the body after integration)
     pub rolls: SyncPtr<Vec<(u32, u32, f64)>>,
+    /// per chunk: idle (every particle frozen, no body contact; see `Pipeline::mark_idle`); empty
+    /// when no chunk is idle
+    pub idle: &'a [bool],
 }
 
 impl ChunkCtx<'_> {
@@ -57,6 +60,13 @@ impl ChunkCtx<'_> {
         let ob = c * self.nb * 2;
         for k in 0..self.nb * 2 {
             *self.out_body.at(ob + k) = DVec3::ZERO;
+        }
+        if self.idle.get(c).copied().unwrap_or(false) {
+            // nothing to integrate and no body contact: the outputs of a chunk at rest
+            (*self.rolls.at(c)).clear();
+            *self.out_vmax.at(c) = 0.0;
+            *self.out_err.at(c) = None;
+            return;
         }
         self.body_contacts(c);
         self.integrate(c);

@@ -162,6 +162,7 @@ impl Pipeline {
         s.contacts.released.clear();
         self.scratch.resize(n.div_ceil(CHUNK), nb);
         s.contacts.stale = false;
+        self.mark_idle(s);
         Ok(())
     }
 

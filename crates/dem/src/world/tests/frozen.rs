@@ -328,3 +328,31 @@ fn frozen_mask_of_wrong_length_is_refused() {
     assert_eq!(n, 30);
     assert_eq!(w.kinetic_energy(), 0.0);
 }
+
+/// The step skips the blocks and chunks of a mostly frozen world that nothing touches (no candidate
+/// pair, no body contact, no active particle): the bits are those of a step that visits every
+/// particle, through freezing, waking and restarts of the lists.
+#[test]
+fn skipping_the_idle_frozen_part_changes_no_bit() {
+    let run = |skip: bool| {
+        let mut w = busy_world(3000, 8);
+        w.pipe.skip_idle = skip;
+        w.step(200).unwrap();
+        // freeze all but a slab in the middle of the column (the floor and lid keep their contacts)
+        let mask: Vec<bool> = w.positions().iter().map(|x| !(0.05..0.08).contains(&x.z)).collect();
+        w.set_frozen(&mask).unwrap();
+        w.step(150).unwrap();
+        let idle = w.pipe.idle_blocks.iter().filter(|&&q| q).count()
+            + w.pipe.idle_chunks.iter().filter(|&&q| q).count();
+        let mask: Vec<bool> = w.positions().iter().map(|x| !(0.04..0.07).contains(&x.z)).collect();
+        w.set_frozen(&mask).unwrap();
+        w.step(150).unwrap();
+        let f: Vec<DVec3> = w.contact_forces().to_vec();
+        (w.state_hash(), w.body_force(5).unwrap(), w.body_torque(0).unwrap(), f, idle)
+    };
+    let (skip, full) = (run(true), run(false));
+    assert!(skip.4 > 0, "some blocks or chunks are idle");
+    assert_eq!(full.4, 0);
+    assert_eq!((skip.0, skip.1, skip.2), (full.0, full.1, full.2));
+    assert!(skip.3 == full.3, "contact force sums");
+}
