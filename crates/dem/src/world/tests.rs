@@ -109,6 +109,18 @@ pub(crate) fn soil_in_steel_box(
     w
 }
 
+/// A cohesive, frictional, rolling-resistant, damped soil pair (periodic and tiling tests).
+pub(crate) fn sticky() -> PairParams {
+    PairParams {
+        e: 0.3,
+        mu: 0.6,
+        mu_r: 0.2,
+        cohesion: 9000.0,
+        n_k: 1.0,
+        n_c: 1.0,
+    }
+}
+
 /// One material, one pair.
 pub(crate) fn world1(p: PairParams, gravity: DVec3, lo: DVec3, hi: DVec3) -> World {
     let t = PairTable::new(1).with(0, 0, p).unwrap();

@@ -2,17 +2,6 @@
 //! same force across a seam as inside, momentum conserved, determinism kept.
 use super::*;
 
-fn sticky() -> PairParams {
-    PairParams {
-        e: 0.3,
-        mu: 0.6,
-        mu_r: 0.2,
-        cohesion: 9000.0,
-        n_k: 1.0,
-        n_c: 1.0,
-    }
-}
-
 /// A pair straddling the x seam, one straddling the y seam and one across the corner each give
 /// the forces of the same pair inside the box. The positions are dyadic, so the nearest-image
 /// separation of a seam pair equals the inside pair's to the bit; what may differ is which

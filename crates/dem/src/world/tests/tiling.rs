@@ -2,17 +2,6 @@
 //! history included, and without that history they would not.
 use super::*;
 
-fn sticky() -> PairParams {
-    PairParams {
-        e: 0.3,
-        mu: 0.6,
-        mu_r: 0.2,
-        cohesion: 9000.0,
-        n_k: 1.0,
-        n_c: 1.0,
-    }
-}
-
 const L: [f64; 2] = [0.1, 0.08];
 
 /// A periodic (x, y) packing of about 110 spheres settled on a floor plane under a strong gravity
