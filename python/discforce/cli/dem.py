@@ -195,10 +195,12 @@ def compare_cmd(
     run_a: Path = typer.Argument(..., help="A disc-run folder (the reference)."),
     run_b: Path = typer.Argument(..., help="A disc-run folder of the same setting."),
     json_out: bool = typer.Option(False, "--json", help="Print the comparison as JSON."),
+    threads: Optional[int] = threads_option(),
 ) -> None:
     """Mean forces of two runs over their common engaged travel, with standard errors from each record's
     autocorrelation, and the difference in combined standard errors (below 2: no difference at the records'
     precision)."""
+    use_threads(threads)  # no stepping here; taken like every dem command's
     from discforce.dem.post.run_comparison import compare_runs
     from discforce.errors import ConfigError
 
