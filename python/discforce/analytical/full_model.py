@@ -34,6 +34,7 @@ from discforce.analytical.disc_geometry import Sections, frames
 from discforce.analytical.edge_bevel import bevel_geometry, bevel_reaction
 from discforce.analytical.face_reaction import face_reaction
 from discforce.analytical.furrow_wall import back_face_reaction
+from discforce.analytical.root_bracket import root_from_zero
 from discforce.analytical.slip import wedge_slide
 from discforce.config.schema import G
 
@@ -109,12 +110,13 @@ def bearing(s: FullSetup, out: dict) -> np.ndarray:
     return bearing_moment(out["F"], o.bearing_friction, o.bearing_diameter, o.bearing_torque)
 
 
-def solve_spin(s: FullSetup, iterations: int = 60) -> np.ndarray:
+def solve_spin(s: FullSetup, rtol: float = 1e-9) -> np.ndarray:
     """Omega (S,) where the soil's torque about the axle balances the bearing's friction.
 
     drive(Omega) = soil torque - sign(Omega) M_bearing; a disc whose torque at rest does not exceed the
     bearing's friction stays at rest (and at sweep 90 deg the torque at rest is zero by symmetry).
-    Bracketed, then regula falsi with the Illinois modification, all settings at once.
+    Bracketed by 0 and 2 V / r (widened where needed), then :func:`root_bracket.bracketed_root` to
+    ``rtol`` of Omega, all settings at once, each evaluated only until it has converged.
     """
     r = s.sec.radius
     V = s.speed
@@ -123,30 +125,29 @@ def solve_spin(s: FullSetup, iterations: int = 60) -> np.ndarray:
     M0 = bearing(s, at_rest)
     scale = 1e-9 * np.maximum(np.linalg.norm(at_rest["F"], axis=1), 1.0) * r
     sign = np.where(T0 > M0 + scale, 1.0, np.where(T0 < -(M0 + scale), -1.0, 0.0))
-    moving = sign != 0
+    S = len(V)
 
-    def g(om):
-        out = evaluate(s, om)
-        return out["torque"] - np.sign(om) * bearing(s, out)
+    def g(idx, om):
+        sub = s if idx.size == S else subset(s, idx)
+        out = evaluate(sub, om)
+        return out["torque"] - np.sign(om) * bearing(sub, out)
 
-    a = np.zeros_like(V)
-    fa = T0 - sign * M0
-    b = sign * 2.0 * V / r
-    fb = g(b)
-    for _ in range(20):  # widen until the torque changes sign
-        grow = moving & (fa * fb > 0)
-        if not grow.any():
-            break
-        b = np.where(grow, 2.0 * b, b)
-        fb = np.where(grow, g(b), fb)
-    ok = moving & (fa * fb <= 0)
-    for _ in range(iterations):
-        denom = np.where(fb != fa, fb - fa, 1.0)
-        c = np.where(ok, b - fb * (b - a) / denom, 0.0)
-        fc = np.where(ok, g(c), 0.0)
-        flip = fc * fb < 0
-        a, fa = np.where(flip, b, a), np.where(flip, fb, 0.5 * fa)  # Illinois: halve a kept end
-        b, fb = np.where(ok, c, b), np.where(ok, fc, fb)
-        if np.all(~ok | (np.abs(b - a) <= 1e-9 * np.abs(b)) | (fb == 0)):
-            break
-    return np.where(ok, b, 0.0)
+    return root_from_zero(g, T0 - sign * M0, sign * 2.0 * V / r, sign != 0, rtol=rtol, widen=20)
+
+
+def subset(s: FullSetup, sel) -> FullSetup:
+    """The settings ``sel`` (a mask or indices) of ``s``."""
+    size = len(s.sweep)
+
+    def take(x):
+        if isinstance(x, np.ndarray) and x.ndim >= 1 and x.shape[0] == size:
+            return x[sel]
+        if isinstance(x, tuple):
+            return tuple(take(v) for v in x)
+        if isinstance(x, dict):
+            return {k: take(v) for k, v in x.items()}
+        return x
+
+    sec = Sections(s.sec.radius[sel], s.sec.depth[sel], s.sec.tilt[sel])
+    return FullSetup(sec, take(s.frame), s.sweep[sel], s.speed[sel], take(s.soil), s.A1[sel], s.A_uniform0[sel],
+                     s.N_q[sel], s.A5[sel], s.m[sel], s.k[sel], s.rule, s.options, s.t_b, s.theta_b, s.bevel_width)

@@ -27,6 +27,7 @@ from discforce.analytical.disc_geometry import Sections, frames
 from discforce.analytical.factor_table import factor_arrays
 from discforce.analytical.inputs import Options, Soil
 from discforce.analytical.quadrature import split_nodes
+from discforce.analytical.root_bracket import root_from_zero
 from discforce.analytical.slip import wedge_slide
 from discforce.config.disc import Disc
 from discforce.data import table4_rpm
@@ -140,6 +141,18 @@ class _PaperSetup:
         self.sec, self.frame, self.sweep, self.speed = sec, frame, sweep, speed
         self.soil, self.fac, self.A, self.rake, self.rule, self.options = soil, fac, A, rake, rule, options
         self.k = wedge_slide(speed, sweep, sec.tilt, fac.rupture_angle)
+        # every rule but the slip rule fixes the active part, and so P, b_z, a_x, without the spin
+        self.fixed = None if rule == "slip rule" else _paper_fixed(self, np.zeros_like(sweep))
+
+
+def _paper_fixed(s: _PaperSetup, omega) -> dict:
+    """The active part and what it carries (P, b_z, a_x, in-plane area, lever OB) at spin omega."""
+    sec = s.sec
+    l0, l1 = active_interval(s.rule, sec, s.sweep, s.k, omega, s.options)
+    P, b_z, a_x, area = _integrate(sec, l0, l1, s.A)
+    AO = sec.centre_height + b_z / np.cos(sec.tilt)
+    OB = a_x[:, None] * s.frame[0] - AO[:, None] * s.frame[2]
+    return {"l0": l0, "l1": l1, "P": P, "b_z": b_z, "a_x": a_x, "area": area, "AO": AO, "OB": OB}
 
 
 def _integrate(sec, l0, l1, A):
@@ -164,12 +177,9 @@ def _integrate(sec, l0, l1, A):
 def _paper_evaluate(s: _PaperSetup, omega):
     o = s.options
     t, n, u = s.frame
-    sec = s.sec
     omega = np.asarray(omega, float) + 0 * s.sweep
-    l0, l1 = active_interval(s.rule, sec, s.sweep, s.k, omega, o)
-    P, b_z, a_x, area = _integrate(sec, l0, l1, s.A)
-    AO = sec.centre_height + b_z / np.cos(sec.tilt)
-    OB = a_x[:, None] * t - AO[:, None] * u
+    fx = s.fixed if s.fixed is not None else _paper_fixed(s, omega)
+    l0, l1, P, b_z, a_x, area, AO, OB = (fx[k] for k in ("l0", "l1", "P", "b_z", "a_x", "area", "AO", "OB"))
     delta = s.soil["delta"]
     if o.mode == "paper":
         at90 = np.abs(s.sweep - 0.5 * math.pi) < 1e-9
@@ -205,41 +215,21 @@ def _paper_evaluate(s: _PaperSetup, omega):
 
 
 def _paper_spin(s: _PaperSetup) -> np.ndarray:
-    """As :func:`model.predict_spin`, all settings at once: bracket from 2 V / r, then bisection."""
+    """As :func:`model.predict_spin`, all settings at once: the torque at rest gives the sense of the
+    spin, the bracket [0, 2 V / r] is widened until the torque changes sign, then
+    :func:`root_bracket.bracketed_root` to 1e-12 relative (the scalar path's tolerance)."""
     r, V = s.sec.radius, s.speed
     M = s.options.bearing_torque
-    T0 = _paper_evaluate(s, np.zeros_like(V))["torque"]
-    P0 = _paper_evaluate(s, np.zeros_like(V))["P"]
+    rest = _paper_evaluate(s, np.zeros_like(V))
+    T0, P0 = rest["torque"], rest["P"]
+    # round-off of a torque that is zero by symmetry (sweep 90 deg) must not start a spin
     moving = np.abs(T0) > M + 1e-9 * np.maximum(P0, 1.0) * r
     sign = np.where(T0 > 0, 1.0, -1.0)
 
-    def g(om):
-        return _paper_evaluate(s, om)["torque"] - sign * M
+    def g(idx, om):
+        return _paper_evaluate(_subset_paper(s, idx), om)["torque"] - sign[idx] * M
 
-    g0 = T0 - sign * M
-    hi = sign * 2.0 * V / r
-    ghi = g(hi)
-    for _ in range(12):
-        grow = moving & (ghi * g0 >= 0)
-        if not grow.any():
-            break
-        hi = np.where(grow, 2.0 * hi, hi)
-        ghi = np.where(grow, g(hi), ghi)
-    ok = moving & (ghi * g0 < 0)
-    # regula falsi with the Illinois modification, bracketed, to 1e-12 relative (all settings at once)
-    a, ga, b, gb = np.zeros_like(V), g0, np.where(ok, hi, 0.0), np.where(ok, ghi, 0.0)
-    for _ in range(200):
-        denom = np.where(gb != ga, gb - ga, 1.0)
-        c = np.where(gb != ga, b - gb * (b - a) / denom, 0.5 * (a + b))
-        lo, up = np.minimum(a, b), np.maximum(a, b)
-        c = np.where((c > lo) & (c < up), c, 0.5 * (a + b))
-        gc = np.where(ok, g(np.where(ok, c, 0.0)), 0.0)
-        flip = (gc > 0) != (gb > 0)
-        a, ga = np.where(flip, b, a), np.where(flip, gb, 0.5 * ga)
-        b, gb = np.where(ok, c, b), np.where(ok, gc, gb)
-        if np.all(~ok | (gb == 0) | (np.abs(b - a) <= 1e-12 * np.maximum(np.abs(a), np.abs(b)))):
-            break
-    return np.where(ok, b, 0.0)
+    return root_from_zero(g, T0 - sign * M, sign * 2.0 * V / r, moving, rtol=1e-12, widen=12)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -307,7 +297,7 @@ def predict_many(sweep_deg, tilt_deg=0.0, depth=0.067, speed=2.0 / 3.6, rpm=None
         s = full_model.setup(sweep, tilt, depth, speed, r, soil_a, fac, options, rule, disc)
         need = ~np.isfinite(omega)
         if need.any():
-            sub = _subset_full(s, need)
+            sub = full_model.subset(s, need)
             omega[need] = full_model.solve_spin(sub)
         out = full_model.evaluate(s, omega)
         terms = {k: v["F"] for k, v in out["terms"].items()}
@@ -331,21 +321,16 @@ def predict_many(sweep_deg, tilt_deg=0.0, depth=0.067, speed=2.0 / 3.6, rpm=None
                  "rupture_angle_deg": np.degrees(fac.rupture_angle), "m": fac.m})
 
 
-def _take(x, sel):
-    if isinstance(x, np.ndarray) and x.ndim >= 1 and x.shape[0] == sel.shape[0]:
+def _take(x, sel, size):
+    """x with its per-setting arrays (leading dimension ``size``) cut to the settings ``sel`` (a mask
+    or indices), through tuples and dicts."""
+    if isinstance(x, np.ndarray) and x.ndim >= 1 and x.shape[0] == size:
         return x[sel]
     if isinstance(x, tuple):
-        return tuple(_take(v, sel) for v in x)
+        return tuple(_take(v, sel, size) for v in x)
     if isinstance(x, dict):
-        return {k: _take(v, sel) for k, v in x.items()}
+        return {k: _take(v, sel, size) for k, v in x.items()}
     return x
-
-
-def _subset_full(s, sel):
-    sec = Sections(s.sec.radius[sel], s.sec.depth[sel], s.sec.tilt[sel])
-    return full_model.FullSetup(sec, _take(s.frame, sel), s.sweep[sel], s.speed[sel], _take(s.soil, sel),
-                                s.A1[sel], s.A_uniform0[sel], s.N_q[sel], s.A5[sel], s.m[sel], s.k[sel], s.rule,
-                                s.options, s.t_b, s.theta_b, s.bevel_width)
 
 
 def _subset_paper(s, sel):
@@ -354,8 +339,12 @@ def _subset_paper(s, sel):
 
     fac = FactorArrays(*(getattr(s.fac, k)[sel] for k in ("N_gamma", "N_c", "N_ca", "N_q", "N_a", "rupture_angle", "m")),
                        s.fac.how)
-    return _PaperSetup(sec, _take(s.frame, sel), s.sweep[sel], s.speed[sel], _take(s.soil, sel), fac,
-                       tuple(a[sel] for a in s.A), s.rake[sel], s.rule, s.options)
+    sub = _PaperSetup.__new__(_PaperSetup)
+    sub.sec, sub.frame, sub.sweep, sub.speed = sec, _take(s.frame, sel, len(s.sweep)), s.sweep[sel], s.speed[sel]
+    sub.soil, sub.fac, sub.A, sub.rake = _take(s.soil, sel, len(s.sweep)), fac, tuple(a[sel] for a in s.A), s.rake[sel]
+    sub.rule, sub.options, sub.k = s.rule, s.options, s.k[sel]
+    sub.fixed = None if s.fixed is None else _take(s.fixed, sel, len(s.sweep))
+    return sub
 
 
 def _loop(b_deg, t_deg, depth, speed, omega, source, soil, disc, options) -> Predictions:
