@@ -85,10 +85,16 @@ def bevel_reaction(sec, frame, speed, sweep, omega, soil, t_b, theta_b, n_arc=N_
 
     soil: dict of (S,) arrays gamma, c, c_a, phi, delta, q. t_b, theta_b: floats (see :func:`bevel_geometry`).
     """
-    t, n, u = frame
-    S = sec.radius.shape[0]
+    contact = bevel_contact(sec, sweep, soil, t_b, theta_b, n_arc, n_radial)
+    return bevel_traction(contact, frame, speed, sweep, sec.tilt, omega)
+
+
+def bevel_contact(sec, sweep, soil, t_b, theta_b, n_arc=N_ARC, n_radial=N_RADIAL) -> dict | None:
+    """What of the bevel's reaction does not depend on the spin: the quadrature over the bearing arc
+    and band (positions, area weights), the passive pressure and the bevel's normal there.
+    None where there is no back bevel."""
     if t_b <= 0.0 or theta_b <= 0.0:
-        return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
+        return None
     r, c = sec.radius, sec.centre_height
     b = t_b / math.tan(theta_b)
     psi_s = np.arccos(np.clip(c / r, -1.0, 1.0))
@@ -106,22 +112,33 @@ def bevel_reaction(sec, frame, speed, sweep, omega, soil, t_b, theta_b, n_arc=N_
     wgt = wpsi[..., None] * wrho * rho / math.cos(theta_b)  # bevel face area
     g = {k: np.asarray(v, float)[:, None, None] for k, v in soil.items()}
     sigma = rankine_passive(g["gamma"], g["c"], g["phi"], z, g["q"])
+    # bevel normal (t, u, n) = (sin(tb) sin psi, -sin(tb) cos psi, -cos(tb))
+    stb, ctb = math.sin(theta_b), math.cos(theta_b)
+    return {"wgt": wgt, "sigma": sigma, "tang": sigma * np.tan(g["delta"]) + g["c_a"], "rho": rho,
+            "cpsi": cpsi3, "spsi": spsi3, "Nt": stb * spsi3, "Nu": -stb * cpsi3, "Nn": -ctb + 0.0 * spsi3}
+
+
+def bevel_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
+    """Force (S, 3) and axle torque (S,) of the bevel's reaction at spin omega (S,), from
+    :func:`bevel_contact`: the pressure along -N_b, friction and adhesion along the soil's slide."""
+    t, n, u = frame
+    S = t.shape[0]
+    if contact is None:
+        return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
+    wgt, sigma, tang, rho = contact["wgt"], contact["sigma"], contact["tang"], contact["rho"]
+    cpsi3, spsi3, Nt, Nu, Nn = (contact[k] for k in ("cpsi", "spsi", "Nt", "Nu", "Nn"))
     # disc point velocity relative to the wall, in (t, u, n) components: V x + Omega n x X with
     # X = rho e_r, n x e_r = -(sin psi u + cos psi t)
     V, be, om = (np.asarray(x, float)[:, None, None] for x in (speed, sweep, omega))
-    tl = sec.tilt[:, None, None]
+    tl = np.asarray(tilt, float)[:, None, None]
     vt = V * np.cos(be) - om * rho * cpsi3
     vu = -V * np.sin(be) * np.sin(tl) - om * rho * spsi3
     vn = V * np.sin(be) * np.cos(tl)
-    # bevel normal (t, u, n) = (sin(tb) sin psi, -sin(tb) cos psi, -cos(tb))
-    stb, ctb = math.sin(theta_b), math.cos(theta_b)
-    Nt, Nu, Nn = stb * spsi3, -stb * cpsi3, -ctb + 0.0 * spsi3
     vN = vt * Nt + vu * Nu + vn * Nn
     st_, su_, sn_ = -(vt - vN * Nt), -(vu - vN * Nu), -(vn - vN * Nn)  # soil slide over the bevel
     norm = np.sqrt(st_ * st_ + su_ * su_ + sn_ * sn_)
     safe = np.where(norm > 0, norm, 1.0)
     st_, su_, sn_ = st_ / safe, su_ / safe, sn_ / safe
-    tang = sigma * np.tan(g["delta"]) + g["c_a"]
     ft_ = -sigma * Nt + tang * st_
     fu_ = -sigma * Nu + tang * su_
     fn_ = -sigma * Nn + tang * sn_

@@ -33,10 +33,11 @@ N_DEPTH = 6  # Gauss points over an element's depth
 
 
 def _unit(vt, vu):
-    norm = np.hypot(vt, vu)
-    safe = np.where(norm > 0, norm, 1.0)
+    n2 = vt * vt + vu * vu
+    pos = n2 > 0
+    inv = np.where(pos, 1.0 / np.sqrt(np.where(pos, n2, 1.0)), 0.0)
     # no slip at all: the soil rides up with the face (the wide blade's direction)
-    return np.where(norm > 0, vt / safe, 0.0), np.where(norm > 0, vu / safe, 1.0)
+    return vt * inv, np.where(pos, vu * inv, 1.0)
 
 
 def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed, sweep, omega, exact=True,
@@ -65,10 +66,11 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
     z = dd * xi
     y = c + z / ct
     ll = l[..., None]
-    P = np.sum(wgt * p, axis=(1, 2))
+    wp = wgt * p
+    P = np.sum(wp, axis=(1, 2))
     safeP = np.where(P > 0, P, 1.0)
-    b_z = np.sum(wgt * p * z, axis=(1, 2)) / safeP
-    a_x = np.sum(wgt * p * ll, axis=(1, 2)) / safeP
+    b_z = np.sum(wp * z, axis=(1, 2)) / safeP
+    a_x = np.sum(np.sum(wp, axis=2) * l, axis=1) / safeP
     area = np.sum(wgt / ct, axis=(1, 2))
     kk, V, b, om = (np.asarray(x, float)[:, None, None] for x in (k, speed, sweep, omega))
     if exact:
@@ -84,9 +86,11 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
         sh = lambda a: np.asarray(a, float)[:, None, None]  # noqa: E731
         j = slip_displacement(ll, y, sh(sec.radius), c, sh(l0), sh(l1), kk, V, b, om)
         tang = tang * mobilised_fraction(j, shear_K)
-    fn = -np.sum(wgt * cd * p, axis=(1, 2))
-    ft = np.sum(wgt * tang * et, axis=(1, 2))
-    fu = np.sum(wgt * tang * eu, axis=(1, 2))
-    torque = np.sum(wgt * tang * (-ll * eu - y * et), axis=(1, 2))
+    fn = -cd[:, 0, 0] * P
+    wt = wgt * tang
+    ft = np.sum(wt * et, axis=(1, 2))
+    wu = np.sum(wt * eu, axis=2)  # (S, Nl): l is constant over an element's depth
+    fu = np.sum(wu, axis=1)
+    torque = -np.sum(wu * l, axis=1) - np.sum(wt * y * et, axis=(1, 2))
     F = fn[:, None] * n + ft[:, None] * t + fu[:, None] * u
     return {"F": F, "torque": torque, "P": P, "b_z": b_z, "a_x": a_x, "area": area}

@@ -31,9 +31,9 @@ from discforce.analytical.accumulation import heap_surcharge
 from discforce.analytical.active_part import active_interval
 from discforce.analytical.bearing import bearing_moment
 from discforce.analytical.disc_geometry import Sections, frames
-from discforce.analytical.edge_bevel import bevel_geometry, bevel_reaction
+from discforce.analytical.edge_bevel import bevel_contact, bevel_geometry, bevel_traction
 from discforce.analytical.face_reaction import face_reaction
-from discforce.analytical.furrow_wall import back_face_reaction
+from discforce.analytical.furrow_wall import back_face_contact, back_face_traction
 from discforce.analytical.root_bracket import root_from_zero
 from discforce.analytical.slip import wedge_slide
 from discforce.config.schema import G
@@ -61,6 +61,8 @@ class FullSetup:
     t_b: float
     theta_b: float
     bevel_width: float
+    edge: dict | None = None  # :func:`edge_bevel.bevel_contact`, what of the bevel's term the spin leaves
+    back: dict | None = None  # :func:`furrow_wall.back_face_contact`, likewise for the back face
 
 
 def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> FullSetup:
@@ -74,7 +76,10 @@ def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> 
     k = wedge_slide(speed, sweep, tilt, fac.rupture_angle)
     t_b, theta_b = bevel_geometry(options.bevel_side, disc.thickness, disc.bevel)
     b = t_b / math.tan(theta_b) if theta_b > 0 else 0.0
-    return FullSetup(sec, frame, sweep, speed, soil, A1, A_u0, fac.N_q, A5, fac.m, k, rule, options, t_b, theta_b, b)
+    edge = bevel_contact(sec, sweep, soil, t_b, theta_b) if options.edge else None
+    back = back_face_contact(sec, sweep, soil, t_b, b) if options.back_face else None
+    return FullSetup(sec, frame, sweep, speed, soil, A1, A_u0, fac.N_q, A5, fac.m, k, rule, options, t_b, theta_b, b,
+                     edge, back)
 
 
 def evaluate(s: FullSetup, omega) -> dict:
@@ -96,8 +101,8 @@ def evaluate(s: FullSetup, omega) -> dict:
     terms = {"face": face}
     S = len(s.sweep)
     zero = {"F": np.zeros((S, 3)), "torque": np.zeros(S)}
-    terms["edge"] = bevel_reaction(s.sec, s.frame, s.speed, s.sweep, omega, s.soil, s.t_b, s.theta_b) if o.edge else zero
-    terms["back_face"] = (back_face_reaction(s.sec, s.frame, s.speed, s.sweep, omega, s.soil, s.t_b, s.bevel_width)
+    terms["edge"] = bevel_traction(s.edge, s.frame, s.speed, s.sweep, s.sec.tilt, omega) if o.edge else zero
+    terms["back_face"] = (back_face_traction(s.back, s.frame, s.speed, s.sweep, s.sec.tilt, omega)
                           if o.back_face else zero)
     F = sum(terms[k]["F"] for k in TERMS)
     torque = sum(terms[k]["torque"] for k in TERMS)
@@ -150,4 +155,5 @@ def subset(s: FullSetup, sel) -> FullSetup:
 
     sec = Sections(s.sec.radius[sel], s.sec.depth[sel], s.sec.tilt[sel])
     return FullSetup(sec, take(s.frame), s.sweep[sel], s.speed[sel], take(s.soil), s.A1[sel], s.A_uniform0[sel],
-                     s.N_q[sel], s.A5[sel], s.m[sel], s.k[sel], s.rule, s.options, s.t_b, s.theta_b, s.bevel_width)
+                     s.N_q[sel], s.A5[sel], s.m[sel], s.k[sel], s.rule, s.options, s.t_b, s.theta_b, s.bevel_width,
+                     take(s.edge), take(s.back))

@@ -57,10 +57,16 @@ def back_face_reaction(sec, frame, speed, sweep, omega, soil, t_b, bevel_width, 
     soil: dict of (S,) arrays gamma, c_a, phi, delta, q. t_b: the back face's offset behind the
     cutting edge; bevel_width: b, the radial width of the back bevel.
     """
-    t, n, u = frame
-    S = sec.radius.shape[0]
+    contact = back_face_contact(sec, sweep, soil, t_b, bevel_width, n_arc, n_path)
+    return back_face_traction(contact, frame, speed, sweep, sec.tilt, omega)
+
+
+def back_face_contact(sec, sweep, soil, t_b, bevel_width, n_arc=N_ARC, n_path=N_PATH) -> dict | None:
+    """What of the back face's reaction does not depend on the spin: the quadrature over the contact
+    band (positions, area weights), the at-rest pressure and the friction and adhesion strength there.
+    None where the back face stands behind no bevel (t_b = 0)."""
     if t_b <= 0.0:
-        return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
+        return None
     r, c, tilt = sec.radius, sec.centre_height, sec.tilt
     mt, mu = np.cos(sweep), -np.sin(sweep) * np.sin(tilt)  # in-plane travel direction m, (t, u) parts
     Vp = np.hypot(mt, mu)
@@ -91,18 +97,29 @@ def back_face_reaction(sec, frame, speed, sweep, omega, soil, t_b, bevel_width, 
     wgt = wpsi[..., None] * rr[..., None] * me[..., None] * ws
     g = {k: np.asarray(v, float)[:, None, None] for k, v in soil.items()}
     sigma = jaky_k0(g["phi"]) * (g["gamma"] * z + g["q"])
+    return {"wgt": wgt, "sigma": sigma, "tang": sigma * np.tan(g["delta"]) + g["c_a"], "Xt": Xt, "Xu": Xu,
+            "band_m": s_max}
+
+
+def back_face_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
+    """Force (S, 3) and axle torque (S,) of the wall on the back face at spin omega (S,), from
+    :func:`back_face_contact`: the pressure along +n, friction and adhesion along the wall's slide."""
+    t, n, u = frame
+    S = t.shape[0]
+    if contact is None:
+        return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
+    wgt, sigma, tang, Xt, Xu = (contact[k] for k in ("wgt", "sigma", "tang", "Xt", "Xu"))
     # the wall at rest slides over the disc at -(V x + Omega n x X), in-plane: with n x X = Xt (-u) + Xu t
     V, be, om = (np.asarray(x, float)[:, None, None] for x in (speed, sweep, omega))
-    tl = tilt[:, None, None]
+    tl = np.asarray(tilt, float)[:, None, None]
     vt = -(V * np.cos(be) + om * Xu)
     vu = -(-V * np.sin(be) * np.sin(tl) - om * Xt)
     norm = np.hypot(vt, vu)
     safe = np.where(norm > 0, norm, 1.0)
     et, eu = vt / safe, vu / safe
-    tang = sigma * np.tan(g["delta"]) + g["c_a"]
     Fn = np.sum(wgt * sigma, axis=(1, 2))
     Ft = np.sum(wgt * tang * et, axis=(1, 2))
     Fu = np.sum(wgt * tang * eu, axis=(1, 2))
     torque = np.sum(wgt * tang * (Xu * et - Xt * eu), axis=(1, 2))
     F = Fn[:, None] * n + Ft[:, None] * t + Fu[:, None] * u
-    return {"F": F, "torque": torque, "area": np.sum(wgt, axis=(1, 2)), "band_m": s_max}
+    return {"F": F, "torque": torque, "area": np.sum(wgt, axis=(1, 2)), "band_m": contact["band_m"]}
