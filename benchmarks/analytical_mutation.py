@@ -19,14 +19,19 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# the model's own code; the stress-characteristics solver has its own closed-form tests and its
-# mutants cost a solve each, so it is left to a separate, longer run (--modules)
+# the model's own code and the factor provider (planar wedge, curved blend); the stress-characteristics
+# solver has its own closed-form tests and its mutants cost a solve each, so it is left to a separate,
+# longer run (--modules stress_characteristics.py)
 MODULES = ("disc_geometry.py", "element_integration.py", "rotation.py", "partition.py", "model.py",
            "active_part.py", "slip.py", "face_reaction.py", "edge_bevel.py", "furrow_wall.py", "accumulation.py",
-           "bearing.py", "full_model.py")
+           "bearing.py", "full_model.py", "root_bracket.py", "vectorised.py", "passive_failure.py")
 # quickest to fail first (pytest -x stops at the first failure)
 TESTS = ("tests/test_analytical_paper_regression.py", "tests/test_analytical_paper_equations.py",
-         "tests/test_disc_model.py", "tests/test_analytical_full_mode.py", "tests/test_disc_geometry.py")
+         "tests/test_disc_model.py", "tests/test_analytical_full_mode.py", "tests/test_disc_geometry.py",
+         "tests/test_analytical_spin_balance.py", "tests/test_analytical_terms.py")
+# tests that check a module directly, run first for it
+MODULE_TESTS = {"passive_failure.py": ("tests/test_passive_failure.py", "tests/test_analytical_factor_table.py"),
+                "disc_geometry.py": ("tests/test_disc_geometry.py",)}
 
 
 def _counts(work: Path) -> dict:
@@ -85,9 +90,13 @@ def main() -> None:
                         "MPLBACKEND": "Agg", "PYTHONDONTWRITEBYTECODE": "1"}
     # one mutmut run per module, each with its own cache: a crash of mutmut 2.5 on one file
     # ("Mutant.line is required") then costs that file only
-    runner = f"bash -c '{sys.executable} -m pytest -x -q -p no:cacheprovider {' '.join(TESTS)} || exit 1'"
+    # one core: no BLAS threads (the machine is shared)
+    env |= {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     lines = []
     for m in args.modules.split(","):
+        tests = [t for t in MODULE_TESTS.get(m, ()) + TESTS if (work / t).exists()]
+        tests = list(dict.fromkeys(tests))
+        runner = f"bash -c '{sys.executable} -m pytest -x -q -p no:cacheprovider {' '.join(tests)} || exit 1'"
         cache = work / ".mutmut-cache"
         cache.unlink(missing_ok=True)
         run = subprocess.run([mutmut, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}",
@@ -100,8 +109,11 @@ def main() -> None:
         print(head, flush=True)
         lines.append(head)
         for i in survivors(results):
-            lines.append(subprocess.run([mutmut, "show", str(i)], cwd=work, env=env, capture_output=True,
-                                        text=True).stdout)
+            shown = subprocess.run([mutmut, "show", str(i)], cwd=work, env=env, capture_output=True,
+                                   text=True).stdout
+            lines.append(shown)
+            print(shown, flush=True)
+        args.out.write_text("\n".join(lines))  # what is done so far, should the run be stopped
         shutil.copy2(cache, work / f".mutmut-cache-{m}") if cache.exists() else None
     text = "\n".join(lines)
     args.out.write_text(text)
