@@ -5,12 +5,15 @@ Prints:
 * one scalar prediction (curved factors cached, as in any session that runs more than one setting) and
   the first one (factors solved);
 * the vectorised prediction over arrays of settings (``predict_many``): settings per second in paper
-  mode and in full mode at given rpm, and with the rpm from the torque balance; the settings are
+  mode and in full mode at given rpm (``vectorised_settings_per_s``, ``vectorised_full_settings_per_s``),
+  and with the rpm from the torque balance (``vectorised_paper_free_rpm_settings_per_s``,
+  ``vectorised_full_free_rpm_settings_per_s``); the settings are
   random sweeps (1-90 deg), tilts (-20-40 deg), depths (40-90 mm) and speeds (1-3 m/s), so the curved
   factors are interpolated over the tilts (the table's build is timed apart);
 * ``discforce paper`` from a cold start: a fresh process, median of ``--runs``, with the curved-factor
   file cache filled by an earlier run (``paper_cold_start_s``) and with an empty one
-  (``paper_cold_start_no_cache_s``).
+  (``paper_cold_start_no_cache_s``): wall time, and the process's CPU time (``..._cpu_s``; on a shared
+  machine the wall time also counts the waits for a core).
 
     python benchmarks/analytical_speed.py [--json] [--settings 20000]
 """
@@ -37,20 +40,28 @@ def _rate(fn, n, repeat=3):
     return n / best, best
 
 
-def _paper_wall(runs: int, cache_dir: str | None) -> float:
+def _paper_wall(runs: int, cache_dir: str | None) -> tuple[float, float]:
+    """Median wall time and median CPU time (user + system of the child process) of ``discforce paper``.
+
+    On a shared machine the wall time includes waiting for a core; the CPU time does not."""
+    import resource
+
     env = os.environ | {"MPLBACKEND": "Agg"}
     if cache_dir is not None:
         env["DISCFORCE_CACHE_DIR"] = cache_dir
-    walls = []
+    walls, cpus = [], []
     for _ in range(runs):
         with tempfile.TemporaryDirectory() as d:
             if cache_dir is None:  # an empty cache each time
                 env["DISCFORCE_CACHE_DIR"] = os.path.join(d, "cache")
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             subprocess.run([sys.executable, "-m", "discforce.cli", "paper", "--out", os.path.join(d, "out")],
                            check=True, capture_output=True, env=env)
             walls.append(time.perf_counter() - t0)
-    return statistics.median(walls)
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -95,18 +106,20 @@ def main() -> None:
     full = Options(mode="full")
     res_paper, _ = _rate(lambda: predict_many(sweep, tilt, depth, speed, rpm=rpm, soil=soil, options=paper), n)
     res_full, _ = _rate(lambda: predict_many(sweep, tilt, depth, speed, rpm=rpm, soil=soil, options=full), n)
+    # the rpm from the torque balance: all settings in paper mode, a tenth of them in full mode
+    # (each full-mode setting costs about ten evaluations of the model)
+    res_pfree, _ = _rate(lambda: predict_many(sweep, tilt, depth, speed, predict_rotation=True, soil=soil,
+                                              options=paper), n)
     m = max(n // 10, 100)
     res_free, _ = _rate(lambda: predict_many(sweep[:m], tilt[:m], depth[:m], speed[:m], predict_rotation=True,
-                                             soil=soil, options=full), m, repeat=1)
-    res_pfree, _ = _rate(lambda: predict_many(sweep[:m], tilt[:m], depth[:m], speed[:m], predict_rotation=True,
-                                              soil=soil, options=paper), m, repeat=1)
+                                             soil=soil, options=full), m, repeat=2)
 
     with tempfile.TemporaryDirectory() as cache:
         subprocess.run([sys.executable, "-m", "discforce.cli", "paper", "--out", os.path.join(cache, "warm")],
                        check=True, capture_output=True, env=os.environ | {"DISCFORCE_CACHE_DIR": cache,
                                                                           "MPLBACKEND": "Agg"})
-        warm = _paper_wall(args.runs, cache)
-    cold = _paper_wall(args.runs, None)
+        warm, warm_cpu = _paper_wall(args.runs, cache)
+    cold, cold_cpu = _paper_wall(args.runs, None)
 
     res = {
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
@@ -117,9 +130,12 @@ def main() -> None:
         "vectorised_full_settings_per_s": res_full,
         "vectorised_full_free_rpm_settings_per_s": res_free,
         "vectorised_paper_free_rpm_settings_per_s": res_pfree,
+        "vectorised_full_free_rpm_settings": m,
         "factor_table_build_s": table_s,
-        "paper_cold_start_s": warm, "paper_cold_start_no_cache_s": cold,
-        "targets": {"predict_ms": 5.0, "vectorised_settings_per_s": 10000, "paper_s": 2.0},
+        "paper_cold_start_s": warm, "paper_cold_start_cpu_s": warm_cpu,
+        "paper_cold_start_no_cache_s": cold, "paper_cold_start_no_cache_cpu_s": cold_cpu,
+        "targets": {"predict_ms": 5.0, "vectorised_settings_per_s": 10000,
+                    "vectorised_paper_free_rpm_settings_per_s": 10000, "paper_s": 2.0},
     }
     if args.json:
         print(json.dumps(res, indent=2))
@@ -129,11 +145,12 @@ def main() -> None:
     print(f"first prediction (factors solved)     : {res['predict_curved_first_ms']:.1f} ms")
     print(f"vectorised, paper mode, given rpm     : {res_paper:,.0f} settings/s over {n} (target >= 10,000)")
     print(f"vectorised, full mode, given rpm      : {res_full:,.0f} settings/s")
-    print(f"vectorised, full mode, free rpm       : {res_free:,.0f} settings/s (torque balance)")
-    print(f"vectorised, paper mode, free rpm      : {res_pfree:,.0f} settings/s (torque balance)")
+    print(f"vectorised, paper mode, free rpm      : {res_pfree:,.0f} settings/s over {n} (torque balance; "
+          f"target >= 10,000)")
+    print(f"vectorised, full mode, free rpm       : {res_free:,.0f} settings/s over {m} (torque balance)")
     print(f"factor table over the tilts (once)    : {table_s:.2f} s")
-    print(f"discforce paper, cold start, wall     : {warm:.2f} s with the factor cache filled (target < 2 s), "
-          f"{cold:.2f} s with an empty one")
+    print(f"discforce paper, cold start           : {warm:.2f} s wall, {warm_cpu:.2f} s CPU with the factor cache "
+          f"filled (target < 2 s); {cold:.2f} s wall, {cold_cpu:.2f} s CPU with an empty one")
 
 
 if __name__ == "__main__":

@@ -119,13 +119,18 @@ def _rotation(sweep_deg, tilt_deg, depth, speed, radius, rpm, speed_ratio, predi
     ratio = np.full(S, np.nan) if speed_ratio is None else np.broadcast_to(np.asarray(speed_ratio, float), (S,))
     if rpm is not None and speed_ratio is not None and np.any(np.isfinite(given) & np.isfinite(ratio)):
         raise ConfigError("rotation", "rpm and speed_ratio", "give one of rpm, speed_ratio, or neither")
-    paper_disc = disc == Disc()
-    for i in range(S):
-        if np.isfinite(given[i]):
-            omega[i], source[i] = given[i] / RPM, "given rpm"
-        elif np.isfinite(ratio[i]):
-            omega[i], source[i] = ratio[i] * speed[i] / radius, "given speed ratio"
-        elif not predict_rotation and paper_disc and abs(depth[i] - 0.067) < 1e-4 and abs(speed[i] - 2 / 3.6) < 1e-3:
+    has_rpm, has_ratio = np.isfinite(given), np.isfinite(ratio)
+    has_ratio &= ~has_rpm
+    omega[has_rpm] = given[has_rpm] / RPM
+    omega[has_ratio] = ratio[has_ratio] * speed[has_ratio] / radius
+    for i in np.flatnonzero(has_rpm):
+        source[i] = "given rpm"
+    for i in np.flatnonzero(has_ratio):
+        source[i] = "given speed ratio"
+    if not predict_rotation and disc == Disc():
+        # the paper's 67 mm and 2 km/h, to 0.1 mm and 1 mm/s (settings written with 3 decimals)
+        paper = ~has_rpm & ~has_ratio & (np.abs(depth - 0.067) < 1e-4) & (np.abs(speed - 2 / 3.6) < 1e-3)
+        for i in np.flatnonzero(paper):
             t4 = table4_rpm(round(float(sweep_deg[i]), 6), round(float(tilt_deg[i]), 6))
             if t4 is not None:
                 omega[i], source[i] = t4 / RPM, "Table 4 (measured)"

@@ -73,9 +73,11 @@ def compute_metrics(measured: Measured | None, predictions: list[ModelPrediction
     return out
 
 
-def _png(fig) -> bytes:
+def _png(fig, tight: bool = True) -> bytes:
+    """The figure as PNG bytes; ``tight=False`` for a figure laid out with fixed margins (a tight
+    bounding box draws the figure once more to measure it: cold-start time of ``discforce paper``)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight" if tight else None)
     plt.close(fig)
     return buf.getvalue()
 
@@ -174,7 +176,8 @@ def sweep_figure(tilt: float, measured: Measured | None, predictions: list[Model
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"tilt {tilt:g} deg; {subtitle}", fontsize=10)
-    return _png(fig)
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.14, top=0.88, wspace=0.28)
+    return _png(fig, tight=False)
 
 
 def _f(x, digits: int = 3) -> str:
