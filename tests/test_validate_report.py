@@ -11,7 +11,7 @@ from discforce.analytical.inputs import Soil
 from discforce.validate.asabe import d497_draught
 from discforce.validate.facts import check_facts, model_table
 from discforce.validate.predictions import analytical_predictions
-from discforce.validate.report import write_report
+from discforce.validate.report import _facts_table, write_report
 from discforce.validate.synthetic import synthetic_measured
 
 _spec = importlib.util.spec_from_file_location("_validate_fit", Path(__file__).with_name("test_validate_fit.py"))
@@ -31,18 +31,47 @@ def test_d497_baseline_is_the_recalled_no_till_drill_row():
 
 
 def test_facts_compare_computed_with_stated():
-    table = model_table(standin, soil=Soil())
-    facts = check_facts({"standin": table}, {"standin": model_table(standin, soil=Soil(), predict_rotation=True)})
+    # a cohesive soil: the stand-in's draught at sweep 6 deg is then well above the noise floor
+    soil = Soil(cohesion=5000.0, adhesion=2000.0)
+    table = model_table(standin, soil=soil)
+    facts = check_facts({"standin": table}, {"standin": model_table(standin, soil=soil, predict_rotation=True)})
     by_id = {f.id: f for f in facts}
     tilt = by_id["tilt-draught-6"]
     assert tilt.stated == 19.0
     f0, f20 = table[(6.0, 0.0)]["draught_N"], table[(6.0, 20.0)]["draught_N"]
+    assert min(abs(f0), abs(f20)) > 5.0
     assert tilt.computed["standin"] == pytest.approx(100 * (f0 - f20) / f0)
     assert by_id["trend-side-max_at"].verdict["standin"] in ("holds", "does not hold")
     assert by_id["rpm-6-0"].stated == 24.22 and by_id["rpm-6-0"].computed["standin"] == pytest.approx(
         20.0 * math.cos(math.radians(6.0)))
     t1 = [f for f in facts if f.id.startswith("table1")]
     assert len(t1) == 8 and all(not f.computed and "stated only" in f.note for f in t1)
+
+
+def test_a_tilt_effect_of_round_off_is_no_number():
+    """The paper mode's side force at sweep 90 deg is zero by symmetry (round-off, about 1e-13 N, at
+    both tilts): its "reduction" is a ratio of round-off and must appear nowhere as a number, neither
+    in the fact's value nor in the report; a force above the noise floor keeps its percentage."""
+    from discforce.analytical import predict
+    from discforce.analytical.presets import soil_preset
+    from discforce.config.constants import FORCE_NOISE_FLOOR_N
+
+    table = model_table(predict, soil=soil_preset("sandy-loam-ttt"))
+    assert abs(table[(90.0, 0.0)]["side_N"]) < 1e-9 and abs(table[(90.0, 20.0)]["side_N"]) < 1e-9
+    by_id = {f.id: f for f in check_facts({"analytical": table})}
+    side90 = by_id["tilt-side-90"]
+    assert math.isnan(side90.computed["analytical"])
+    assert side90.verdict["analytical"].startswith("not comparable") and "noise floor" in side90.verdict["analytical"]
+    assert side90.to_dict()["computed"]["analytical"] is None  # JSON null, not a number
+    # the other effects are of forces of hundreds of newtons: computed as before
+    d6 = by_id["tilt-draught-6"]
+    f0, f20 = table[(6.0, 0.0)]["draught_N"], table[(6.0, 20.0)]["draught_N"]
+    assert min(abs(f0), abs(f20)) > FORCE_NOISE_FLOOR_N
+    assert d6.computed["analytical"] == pytest.approx(100 * (f0 - f20) / f0, rel=1e-12)
+    html_text = _facts_table(list(by_id.values()), ["analytical"])  # the report's table of facts
+    row = html_text.split("side force at 90 deg sweep by", 1)[1].split("</tr>", 1)[0]
+    cells = [c.split("</td>")[0] for c in row.split("<td>")[1:]]
+    assert cells[1] == "–" and cells[2].startswith("not comparable"), cells
 
 
 def test_report_files_and_metrics_keys(tmp_path):

@@ -18,18 +18,16 @@ import numpy as np
 from discforce.analytical.inputs import Options, Soil
 from discforce.analytical.presets import soil_preset
 from discforce.analytical.vectorised import predict_many
+from discforce.config.constants import FORCE_NOISE_FLOOR_N
 from discforce.data import paper_facts, table4_rpm
 
 COMPONENTS = ("draught", "vertical", "side")
 # A stated effect "agrees" when the model's reduction is within this many percentage points of the
 # stated one: a reading aid for the table, not a test (the measured scatter is not given in the text).
 AGREE_PP = 10.0
-# Noise floor (choice): a force below which a ratio of two forces means nothing. The paper's load cells
-# have a 5 kN capacity (section 2.1); 0.1 % of it, 5 N, is taken as what a measurement resolves. The
-# model's own round-off (1e-13 N for a force that is zero by symmetry) lies far below it. A tilt effect
-# is compared only where the force at both tilts is above the floor; otherwise its verdict is
-# "not comparable", with the reason.
-NOISE_FLOOR_N = 5.0
+# Noise floor: a force below which a ratio of two forces means nothing (see config.constants); a tilt
+# effect is compared only where the force at both tilts is above it, else "not comparable", with the reason.
+NOISE_FLOOR_N = FORCE_NOISE_FLOOR_N
 # The free rpm's change with tilt "agrees" with Table 4's when it falls too and within this many
 # percentage points (a reading aid; Table 4's own scatter is not given).
 RPM_AGREE_PP = 5.0

@@ -23,3 +23,9 @@ DEFAULT_N_SECTORS = 8  # azimuthal sectors (choice)
 DEFAULT_R_MIN_FRACTION = 0.2  # inner fit limit / tray radius: excludes the heap's rounded top (choice)
 DEFAULT_R_MAX_FRACTION = 0.9  # outer fit limit / tray radius: excludes the roll-over at the rim (choice)
 DEFAULT_MIN_POINTS = 4  # fewest profile points for a sector's fit
+
+# Noise floor of a force (choice): below it a ratio of two forces means nothing. The paper's load cells
+# have a 5 kN capacity (Khosravani et al. 2023, section 2.1); 0.1 % of it, 5 N, is taken as what a
+# measurement resolves. A model's round-off (1e-13 N for a force that is zero by symmetry) lies far below.
+# A stated tilt effect is compared only where the force at both tilts is above it ("not comparable" else).
+FORCE_NOISE_FLOOR_N = 5.0

@@ -8,7 +8,8 @@ V = 2 km/h):
 * **Tilt effects** (section 3): the reduction of each force from alpha_t = 0 to 20 deg,
   100 (F_0 - F_20) / F_0, computed beside the stated percentage; the difference is in percentage
   points. The paper's percentages are of the *measured* forces; a model matches them only as far as
-  it reproduces the measurements.
+  it reproduces the measurements. Where the force at either tilt is below the noise floor
+  (``config.constants.FORCE_NOISE_FLOOR_N``) the ratio is round-off: no number, "not comparable".
 * **Trends** (section 3): side force highest at 26 deg sweep, vertical force lowest at 26 deg, on the
   0-deg tilt series; computed as the sweep of the extreme among the four sweeps.
 * **Table 4** rotation: the measured rpm beside the model's predicted rpm (torque balance, ``rpm =
@@ -27,6 +28,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from discforce.config.constants import FORCE_NOISE_FLOOR_N
 from discforce.data import paper_facts
 
 # A model's predictions at some settings: {(sweep_deg, tilt_deg): {"draught_N": .., "vertical_N": ..,
@@ -111,7 +113,14 @@ def check_facts(tables: dict[str, ModelTable], rpm_tables: dict[str, ModelTable]
         for m in models:
             f0 = _get(tables[m], sweep, 0.0, f"{comp}_N")
             f20 = _get(tables[m], sweep, 20.0, f"{comp}_N")
-            if math.isfinite(f0) and math.isfinite(f20) and f0 != 0.0:
+            below = [f"{x:.2g} N at tilt {t:g} deg" for x, t in ((f0, 0.0), (f20, 20.0))
+                     if math.isfinite(x) and not abs(x) > FORCE_NOISE_FLOOR_N]
+            if math.isfinite(f0) and math.isfinite(f20) and below:
+                # a ratio of round-off (a force zero by symmetry) is no number to print
+                fc.computed[m] = math.nan
+                fc.verdict[m] = (f"not comparable: the {comp} force is below the noise floor of "
+                                 f"{FORCE_NOISE_FLOOR_N:g} N ({', '.join(below)})")
+            elif math.isfinite(f0) and math.isfinite(f20):
                 red = 100.0 * (f0 - f20) / f0
                 fc.computed[m] = red
                 fc.verdict[m] = f"{red - stated:+.1f} pp"
