@@ -115,7 +115,8 @@ def bevel_contact(sec, sweep, soil, t_b, theta_b, n_arc=N_ARC, n_radial=N_RADIAL
     # bevel normal (t, u, n) = (sin(tb) sin psi, -sin(tb) cos psi, -cos(tb))
     stb, ctb = math.sin(theta_b), math.cos(theta_b)
     return {"wgt": wgt, "sigma": sigma, "tang": sigma * np.tan(g["delta"]) + g["c_a"], "rho": rho,
-            "cpsi": cpsi3, "spsi": spsi3, "Nt": stb * spsi3, "Nu": -stb * cpsi3, "Nn": -ctb + 0.0 * spsi3}
+            "cpsi": cpsi3, "spsi": spsi3, "Nt": stb * spsi3, "Nu": -stb * cpsi3, "Nn": -ctb + 0.0 * spsi3,
+            "bears": hi > lo}
 
 
 def bevel_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
@@ -125,12 +126,19 @@ def bevel_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     S = t.shape[0]
     if contact is None:
         return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
-    wgt, sigma, tang, rho = contact["wgt"], contact["sigma"], contact["tang"], contact["rho"]
-    cpsi3, spsi3, Nt, Nu, Nn = (contact[k] for k in ("cpsi", "spsi", "Nt", "Nu", "Nn"))
+    # only the settings where the bevel bears (small sweeps) are computed; elsewhere the term is zero
+    rows = np.flatnonzero(contact["bears"])
+    F_all, torque_all, area_all = np.zeros((S, 3)), np.zeros(S), np.zeros(S)
+    if rows.size == 0:
+        return {"F": F_all, "torque": torque_all, "area": area_all}
+    whole = rows.size == S
+    pick = (lambda a: a) if whole else (lambda a: a[rows])  # noqa: E731
+    wgt, sigma, tang, rho = (pick(contact[k]) for k in ("wgt", "sigma", "tang", "rho"))
+    cpsi3, spsi3, Nt, Nu, Nn = (pick(contact[k]) for k in ("cpsi", "spsi", "Nt", "Nu", "Nn"))
+    t, n, u = pick(t), pick(n), pick(u)
     # disc point velocity relative to the wall, in (t, u, n) components: V x + Omega n x X with
     # X = rho e_r, n x e_r = -(sin psi u + cos psi t)
-    V, be, om = (np.asarray(x, float)[:, None, None] for x in (speed, sweep, omega))
-    tl = np.asarray(tilt, float)[:, None, None]
+    V, be, om, tl = (pick(np.asarray(x, float) + np.zeros(S))[:, None, None] for x in (speed, sweep, omega, tilt))
     vt = V * np.cos(be) - om * rho * cpsi3
     vu = -V * np.sin(be) * np.sin(tl) - om * rho * spsi3
     vn = V * np.sin(be) * np.cos(tl)
@@ -147,5 +155,7 @@ def bevel_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     # (X x f).n = X_u f_t - X_t f_u
     Xt, Xu = rho * spsi3, -rho * cpsi3
     torque = np.sum(wgt * (Xu * ft_ - Xt * fu_), axis=(1, 2))
-    F = Ft[:, None] * t + Fu[:, None] * u + Fn[:, None] * n
-    return {"F": F, "torque": torque, "area": np.sum(wgt, axis=(1, 2))}
+    F_all[rows] = Ft[:, None] * t + Fu[:, None] * u + Fn[:, None] * n
+    torque_all[rows] = torque
+    area_all[rows] = np.sum(wgt, axis=(1, 2))
+    return {"F": F_all, "torque": torque_all, "area": area_all}
