@@ -1,0 +1,65 @@
+"""The geometry and the full mode's terms at their limits and against closed forms: what a one-line
+change of these modules must break (found by benchmarks/analytical_mutation.py)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from discforce.analytical.disc_geometry import DiscSection, Sections
+
+R, D = 0.23, 0.067
+
+
+# ---------------------------------------------------------------------------------------------
+# Disc geometry
+# ---------------------------------------------------------------------------------------------
+
+def segment_closed_form(r, h):
+    """Area of a circular segment of height h: r^2 acos((r - h)/r) - (r - h) sqrt(2 r h - h^2)."""
+    return r * r * math.acos((r - h) / r) - (r - h) * math.sqrt(2 * r * h - h * h)
+
+
+@pytest.mark.parametrize("depth", [0.0, 2 * R, 2 * R + 1e-3])
+def test_section_needs_a_segment_strictly_inside_the_disc(depth):
+    """h = 0 (no cut) and h = 2 r (the whole disc under the surface: no chord) are outside the open
+    interval (0, 2r) where the segment exists; the message gives that interval."""
+    with pytest.raises(ValueError) as e:
+        DiscSection(R, depth, 0.0)
+    assert f"(0, {2 * R:g}) m" in str(e.value) and "in-plane depth" in str(e.value)
+
+
+def test_section_just_inside_the_limit_is_a_segment():
+    """Just above h = 0 the section exists and its area is the closed form (a thin sliver); at h = r
+    it is half the disc. (Beyond h = r the hub is under the surface and the submerged part reaches
+    past the chord's ends, which blades along the chord do not describe.)"""
+    s = DiscSection(R, 1e-6, 0.0)
+    assert s.segment_area() == pytest.approx(segment_closed_form(R, 1e-6), rel=1e-6)  # round-off of a sliver
+    assert DiscSection(R, R, 0.0).segment_area() == pytest.approx(0.5 * math.pi * R * R, rel=1e-12)
+
+
+def test_section_is_immutable():
+    """A section is validated once, when made: changing it afterwards would skip the check."""
+    s = DiscSection(R, D, 0.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.depth = 0.5
+
+
+def test_segment_area_between_chord_positions():
+    """Limits outside the chord are clipped to its ends: the whole segment; the two halves add up to
+    it and are equal by symmetry; a part is the closed-form integral of s(l)."""
+    s = DiscSection(R, D, math.radians(20))
+    whole = segment_closed_form(R, s.in_plane_depth)
+    assert s.segment_area(-1.0, 1.0) == pytest.approx(whole, rel=1e-12)
+    assert s.segment_area(-1.0, None) == pytest.approx(whole, rel=1e-12)
+    assert s.segment_area(None, 1.0) == pytest.approx(whole, rel=1e-12)
+    left, right = s.segment_area(-1.0, 0.0), s.segment_area(0.0, 1.0)
+    assert left == pytest.approx(right, rel=1e-12) and left + right == pytest.approx(whole, rel=1e-12)
+    # a band from l = 0 to l = a: integral of sqrt(r^2 - l^2) - c
+    a, c = 0.05, s.centre_height
+    band = 0.5 * (a * math.sqrt(R * R - a * a) + R * R * math.asin(a / R)) - c * a
+    assert s.segment_area(0.0, a) == pytest.approx(band, rel=1e-12)
+    # the array form agrees, clipping included
+    arr = Sections(np.array([R]), np.array([D]), np.array([math.radians(20)]))
+    assert arr.area_between(np.array([-1.0]), np.array([a]))[0] == pytest.approx(s.segment_area(-1.0, a), rel=1e-12)
