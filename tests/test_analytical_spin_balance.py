@@ -94,7 +94,7 @@ def test_array_spin_equals_the_scalar_torque_balance(opts):
 
     Both stop within 1e-12 relative of a sign change of their torque; the two torques differ by
     round-off (the same quadrature summed in another order), which near a kink of the torque moves
-    the sign change by a few 1e-12 (at most 6e-12 over these settings), hence 1e-10. (The forces at
+    the sign change by round-off too (at most 1e-12 over these settings), hence 1e-10. (The forces at
     the free spin are not compared: in paper mode the friction direction at B turns abruptly where the
     slip there nearly vanishes, and that is where the torque balances.)"""
     sw, ti, de, sp = settings()

@@ -88,6 +88,7 @@ def root_from_zero(g, g0, hi, moving, *, rtol: float, widen: int) -> np.ndarray:
     out = np.zeros_like(hi)
     if ok.size:
         sub = lambda i, om: g(ok[i], om)  # noqa: E731
+        # the absolute tolerance only keeps a root near 0 from asking for more digits than exist
         out[ok] = bracketed_root(sub, np.zeros(ok.size), hi[ok], g0[ok], ghi[ok], rtol=rtol,
-                                 atol=rtol * np.abs(hi[ok]))
+                                 atol=1e-3 * rtol * np.abs(hi[ok]))
     return out
