@@ -44,6 +44,44 @@ def _counts(work: Path) -> dict:
         return {}
 
 
+def _tested(work: Path) -> int:
+    return sum(v for k, v in _counts(work).items() if k != "untested")
+
+
+def _run_watched(cmd: list[str], work: Path, env: dict, stall_s: float) -> tuple[str, str]:
+    """Run mutmut; stop it when no mutant has finished for ``stall_s`` seconds.
+
+    mutmut 2.5 can wait for ever on a worker process that has gone (seen here once, after about
+    70 mutants); run again, it skips the mutants its cache already holds, so a restart resumes."""
+    import signal
+    import time
+
+    with tempfile.TemporaryFile("w+") as log:
+        proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)
+        last, seen = time.monotonic(), _tested(work)
+        while True:
+            try:
+                proc.wait(timeout=15)
+                status = "done"
+                break
+            except subprocess.TimeoutExpired:
+                now = _tested(work)
+                if now != seen:
+                    last, seen = time.monotonic(), now
+                elif time.monotonic() - last > stall_s:
+                    os.killpg(proc.pid, signal.SIGTERM)  # mutmut and its workers: its own session
+                    try:
+                        proc.wait(timeout=30)
+                    except subprocess.TimeoutExpired:
+                        os.killpg(proc.pid, signal.SIGKILL)
+                        proc.wait()
+                    status = "stalled"
+                    break
+        log.seek(0)
+        return status, log.read()
+
+
 def survivors(results: str) -> list[int]:
     """Mutant ids listed under "Survived" in ``mutmut results`` (ids and ranges such as 12-14)."""
     if "Survived" not in results:
@@ -69,6 +107,9 @@ def main() -> None:
     ap.add_argument("--modules", default=",".join(MODULES), help="modules of python/discforce/analytical")
     ap.add_argument("--out", type=Path, default=Path("mutation-report.txt"))
     ap.add_argument("--keep", action="store_true", help="keep the copy (its .mutmut-cache) and print where")
+    ap.add_argument("--stall", type=float, default=600.0, help="seconds without a finished mutant before "
+                    "mutmut is restarted")
+    ap.add_argument("--restarts", type=int, default=3, help="restarts per module after a stall")
     args = ap.parse_args()
     if shutil.which("mutmut") is None and not (Path(sys.executable).parent / "mutmut").exists():
         sys.exit("mutmut is not installed: pip install -e '.[mutation]'")
@@ -99,12 +140,17 @@ def main() -> None:
         runner = f"bash -c '{sys.executable} -m pytest -x -q -p no:cacheprovider {' '.join(tests)} || exit 1'"
         cache = work / ".mutmut-cache"
         cache.unlink(missing_ok=True)
-        run = subprocess.run([mutmut, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}",
-                              "--runner", runner, "--tests-dir", "tests", "--no-progress"],
-                             cwd=work, env=env, capture_output=True, text=True)
+        cmd = [mutmut, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}", "--runner", runner,
+               "--tests-dir", "tests", "--no-progress"]
+        crashed = False
+        for _ in range(args.restarts + 1):
+            status, text = _run_watched(cmd, work, env, args.stall)
+            crashed = "Traceback" in text
+            if status != "stalled":
+                break
+            print(f"     {m}: no mutant finished in {args.stall:g} s; mutmut restarted (it resumes)", flush=True)
         results = subprocess.run([mutmut, "results"], cwd=work, env=env, capture_output=True, text=True).stdout
         counts = _counts(work)
-        crashed = "Traceback" in run.stderr or "Traceback" in run.stdout
         head = f"==== {m}: {counts}" + (" (mutmut stopped with an error part-way)" if crashed else "")
         print(head, flush=True)
         lines.append(head)
