@@ -63,3 +63,44 @@ def test_segment_area_between_chord_positions():
     # the array form agrees, clipping included
     arr = Sections(np.array([R]), np.array([D]), np.array([math.radians(20)]))
     assert arr.area_between(np.array([-1.0]), np.array([a]))[0] == pytest.approx(s.segment_area(-1.0, a), rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------
+# The rim's bevel
+# ---------------------------------------------------------------------------------------------
+
+def test_bevel_sides():
+    """One back bevel of the 16 deg wedge over the full 6 mm; two bevels split thickness and angle;
+    a front bevel leaves the back face flat to the rim (no back bevel, no back-face offset)."""
+    from discforce.analytical.edge_bevel import bevel_geometry
+
+    w = math.radians(16)
+    assert bevel_geometry("back", 0.006, w) == (0.006, w)
+    assert bevel_geometry("both", 0.006, w) == pytest.approx((0.003, 0.5 * w))
+    assert bevel_geometry("front", 0.006, w) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="bevel_side"):
+        bevel_geometry("top", 0.006, w)
+
+
+def test_half_angle_bevels_bear_only_at_smaller_sweeps():
+    """At tilt 0 a back bevel of angle theta_b bears on the wall while tan(beta) < sin(psi_s) tan(theta_b)
+    (edge_bevel's condition at the rim point where the surface cuts it): 11.4 deg for one 16 deg bevel,
+    5.7 deg for two of 8 deg. At 8 deg sweep the first bears and the second does not; with a front
+    bevel neither the edge nor the back face has a term."""
+    from discforce.analytical import Operation, Options, Soil, predict
+
+    soil = Soil(bulk_density=1860, cohesion=9000, adhesion=3700, phi=35, delta=26.57)
+    psi_s = math.acos((R - D) / R)
+    for theta, limit in ((16, 11.4), (8, 5.7)):
+        assert math.degrees(math.atan(math.sin(psi_s) * math.tan(math.radians(theta)))) == pytest.approx(limit, abs=0.05)
+    op = Operation(sweep=8, rpm=20)
+    back = predict(op, soil, None, Options(mode="full", bevel_side="back")).terms
+    both = predict(op, soil, None, Options(mode="full", bevel_side="both")).terms
+    front = predict(op, soil, None, Options(mode="full", bevel_side="front")).terms
+    assert back["edge"]["side_N"] < -1.0  # the wall pushes the disc towards the land side
+    assert both["edge"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0}
+    # either side of the two-bevel limit (5.7 deg): bears at 5.5 deg, not at 5.9 deg
+    near = [predict(Operation(sweep=b, rpm=20), soil, None, Options(mode="full", bevel_side="both")).terms["edge"]
+            for b in (5.5, 5.9)]
+    assert near[0]["side_N"] < 0.0 and near[1]["side_N"] == 0.0
+    assert front["edge"] == front["back_face"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0}
