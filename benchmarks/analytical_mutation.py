@@ -44,6 +44,13 @@ def _counts(work: Path) -> dict:
         return {}
 
 
+# mutmut 2.5 replaces its worker process after every 100 mutants; here the new worker has twice never
+# reported back (mutmut then waits for ever). One worker for the whole module avoids that; the watchdog
+# below restarts mutmut should it stall anyway.
+_NO_CYCLE = ("import sys, mutmut; mutmut.CYCLE_PROCESS_AFTER = 10**9; from mutmut.__main__ import climain; "
+             "sys.argv[0] = 'mutmut'; sys.exit(climain())")
+
+
 def _tested(work: Path) -> int:
     return sum(v for k, v in _counts(work).items() if k != "untested")
 
@@ -107,7 +114,7 @@ def main() -> None:
     ap.add_argument("--modules", default=",".join(MODULES), help="modules of python/discforce/analytical")
     ap.add_argument("--out", type=Path, default=Path("mutation-report.txt"))
     ap.add_argument("--keep", action="store_true", help="keep the copy (its .mutmut-cache) and print where")
-    ap.add_argument("--stall", type=float, default=600.0, help="seconds without a finished mutant before "
+    ap.add_argument("--stall", type=float, default=300.0, help="seconds without a finished mutant before "
                     "mutmut is restarted")
     ap.add_argument("--restarts", type=int, default=3, help="restarts per module after a stall")
     args = ap.parse_args()
@@ -140,8 +147,8 @@ def main() -> None:
         runner = f"bash -c '{sys.executable} -m pytest -x -q -p no:cacheprovider {' '.join(tests)} || exit 1'"
         cache = work / ".mutmut-cache"
         cache.unlink(missing_ok=True)
-        cmd = [mutmut, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}", "--runner", runner,
-               "--tests-dir", "tests", "--no-progress"]
+        cmd = [sys.executable, "-c", _NO_CYCLE, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}",
+               "--runner", runner, "--tests-dir", "tests", "--no-progress"]
         crashed = False
         for _ in range(args.restarts + 1):
             status, text = _run_watched(cmd, work, env, args.stall)
