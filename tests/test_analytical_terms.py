@@ -104,3 +104,15 @@ def test_half_angle_bevels_bear_only_at_smaller_sweeps():
             for b in (5.5, 5.9)]
     assert near[0]["side_N"] < 0.0 and near[1]["side_N"] == 0.0
     assert front["edge"] == front["back_face"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0}
+
+
+def test_rankine_passive_with_a_surcharge():
+    """A surcharge q on the surface acts as q/gamma more soil above (Rankine's state is linear in the
+    vertical stress): sigma_p(z, q) = sigma_p(z + q/gamma, 0), and at phi = 30 deg K_p = 3."""
+    from discforce.analytical.edge_bevel import rankine_passive
+
+    g, c, phi, z, q = 18000.0, 5000.0, math.radians(30), 0.04, 2500.0
+    assert rankine_passive(g, c, phi, z, q) == pytest.approx(rankine_passive(g, c, phi, z + q / g), rel=1e-13)
+    assert rankine_passive(g, c, phi, z, q) == pytest.approx(3 * (g * z + q) + 2 * math.sqrt(3) * c, rel=1e-13)
+    # no friction angle: the undrained limit sigma = gamma z + q + 2 c (K_p = 1)
+    assert rankine_passive(g, c, 0.0, z, q) == pytest.approx(g * z + q + 2 * c, rel=1e-13)
