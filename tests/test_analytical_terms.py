@@ -116,3 +116,52 @@ def test_rankine_passive_with_a_surcharge():
     assert rankine_passive(g, c, phi, z, q) == pytest.approx(3 * (g * z + q) + 2 * math.sqrt(3) * c, rel=1e-13)
     # no friction angle: the undrained limit sigma = gamma z + q + 2 c (K_p = 1)
     assert rankine_passive(g, c, 0.0, z, q) == pytest.approx(g * z + q + 2 * c, rel=1e-13)
+
+
+@pytest.mark.parametrize("sweep,tilt,omega", [(6, 0, 0.0), (6, 10, 2.4), (4, -10, 1.5)])
+def test_bevel_power_equals_an_independent_integral(sweep, tilt, omega):
+    """The power of the bevel's reaction on the moving disc, F.(V x) + Omega T_axle, equals the
+    integral over the bearing band of -sigma_p (v.N_b) - (sigma_p tan(delta) + c_a) |v_tangential|
+    (the pressure resists the advance, friction and adhesion oppose the slide), with the disc point's
+    velocity v = V x + Omega n x X written here from the frame of disc_geometry. This checks the force,
+    the axle torque and the friction's direction together."""
+    from scipy.integrate import dblquad
+
+    from discforce.analytical.disc_geometry import frames
+    from discforce.analytical.edge_bevel import bearing_arc, bevel_reaction, rankine_passive
+
+    b, a = math.radians(sweep), math.radians(tilt)
+    tb, t_b, V = math.radians(16), 0.006, 2 / 3.6
+    bw = t_b / math.tan(tb)
+    gamma, coh, c_a, phi, delta = 18247.0, 9000.0, 3700.0, math.radians(35), math.radians(26.57)
+    soil = {k: np.array([v]) for k, v in (("gamma", gamma), ("c", coh), ("c_a", c_a), ("phi", phi),
+                                          ("delta", delta), ("q", 0.0))}
+    sec = Sections(np.array([R]), np.array([D]), np.array([a]))
+    fr = frames(np.array([b]), np.array([a]))
+    out = bevel_reaction(sec, fr, np.array([V]), np.array([b]), np.array([omega]), soil, t_b, tb,
+                         n_arc=192, n_radial=48)
+    x = np.array([1.0, 0.0, 0.0])
+    power = out["F"][0] @ (V * x) + omega * out["torque"][0]
+
+    h = D / math.cos(a)
+    c = R - h
+    lo, hi = bearing_arc(np.array([b]), np.array([a]), tb, np.array([math.acos(c / R)]))
+
+    def integrand(rho, psi):
+        # (t, u, n) components; e_r = sin(psi) t - cos(psi) u, n x e_r = -(sin(psi) u + cos(psi) t)
+        v = np.array([V * math.cos(b) - omega * rho * math.cos(psi),
+                      -V * math.sin(b) * math.sin(a) - omega * rho * math.sin(psi),
+                      V * math.sin(b) * math.cos(a)])
+        N = np.array([math.sin(tb) * math.sin(psi), -math.sin(tb) * math.cos(psi), -math.cos(tb)])
+        vN = v @ N
+        slide = np.linalg.norm(v - vN * N)
+        sigma = rankine_passive(gamma, coh, phi, max(rho * math.cos(psi) - c, 0.0) * math.cos(a))
+        return (-sigma * vN - (sigma * math.tan(delta) + c_a) * slide) * rho / math.cos(tb)
+
+    ref = dblquad(integrand, lo[0], hi[0], lambda psi: max(R - bw, c / math.cos(psi)), lambda psi: R,
+                  epsrel=1e-10)[0]
+    assert ref < -1.0  # the soil takes work from the disc (watts), a real contact
+    # Gauss against adaptive quadrature across the kink where the surface cuts the band: the model's
+    # 16 x 4 points are up to 1.6e-3 off, 48 x 12 up to 2.4e-4, 192 x 48 within 1.1e-5, hence these
+    # points and 1e-4
+    assert power == pytest.approx(ref, rel=1e-4)
