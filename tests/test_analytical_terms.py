@@ -165,3 +165,49 @@ def test_bevel_power_equals_an_independent_integral(sweep, tilt, omega):
     # 16 x 4 points are up to 1.6e-3 off, 48 x 12 up to 2.4e-4, 192 x 48 within 1.1e-5, hence these
     # points and 1e-4
     assert power == pytest.approx(ref, rel=1e-4)
+
+
+# ---------------------------------------------------------------------------------------------
+# The back face against the furrow wall
+# ---------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("omega", [0.0, 2.5])
+def test_back_face_power_equals_an_independent_integral(omega):
+    """At tilt 0 the wall's soil passes the back face along -t; the contact is the part of the face
+    within s_max = t_b / tan(beta) behind the rim and inside radius r - b. The power of the wall's
+    reaction on the moving disc, F.(V x) + Omega T_axle, is the integral over it of
+    sigma_0 V_n - (sigma_0 tan(delta) + c_a) |v_plane| (at-rest pressure along +n, the disc leaving
+    the wall at V_n = V sin(beta); friction and adhesion against the in-plane slide), with
+    v_plane = (V cos(beta) - Omega y) t - Omega l u at X = l t - y u."""
+    from scipy.integrate import dblquad
+
+    from discforce.analytical.disc_geometry import frames
+    from discforce.analytical.furrow_wall import back_face_reaction
+
+    b, V = math.radians(6), 2 / 3.6
+    t_b, bw = 0.006, 0.006 / math.tan(math.radians(16))
+    gamma, c_a, phi, delta = 18247.0, 3700.0, math.radians(35), math.radians(26.57)
+    soil = {k: np.array([v]) for k, v in (("gamma", gamma), ("c", 9000.0), ("c_a", c_a), ("phi", phi),
+                                          ("delta", delta), ("q", 0.0))}
+    sec = Sections(np.array([R]), np.array([D]), np.array([0.0]))
+    fr = frames(np.array([b]), np.array([0.0]))
+    out = back_face_reaction(sec, fr, np.array([V]), np.array([b]), np.array([omega]), soil, t_b, bw,
+                             n_arc=256, n_path=64)
+    power = out["F"][0] @ np.array([V, 0.0, 0.0]) + omega * out["torque"][0]
+
+    s_max, c, K0 = t_b / math.tan(b), R - D, 1 - math.sin(phi)
+
+    def integrand(l, y):
+        sigma = K0 * gamma * (y - c)
+        slide = math.hypot(V * math.cos(b) - omega * y, omega * l)
+        return sigma * V * math.sin(b) - (sigma * math.tan(delta) + c_a) * slide
+
+    def l_range(y):  # entered at the rim l_rim = sqrt(r^2 - y^2), travelled back less than s_max
+        lmax = math.sqrt(max((R - bw) ** 2 - y * y, 0.0))
+        return max(-lmax, math.sqrt(R * R - y * y) - s_max), lmax
+
+    ref = dblquad(integrand, c, R - bw, lambda y: l_range(y)[0], lambda y: max(l_range(y)), epsrel=1e-9)[0]
+    assert ref < -0.1  # friction takes work from the disc
+    # Gauss over entry angles across a kink (the path's end switches from s_max to the inner circle):
+    # the model's 12 x 6 points are 1.3 % off, 64 x 32 6e-4, 256 x 64 4e-5, hence these points and 2e-4
+    assert power == pytest.approx(ref, rel=2e-4)
