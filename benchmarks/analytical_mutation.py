@@ -30,8 +30,12 @@ TESTS = ("tests/test_analytical_paper_regression.py", "tests/test_analytical_pap
          "tests/test_disc_model.py", "tests/test_analytical_full_mode.py", "tests/test_disc_geometry.py",
          "tests/test_analytical_spin_balance.py", "tests/test_analytical_terms.py")
 # tests that check a module directly, run first for it
+_FULL = ("tests/test_analytical_terms.py", "tests/test_analytical_full_mode.py")
 MODULE_TESTS = {"passive_failure.py": ("tests/test_passive_failure.py", "tests/test_analytical_factor_table.py"),
-                "disc_geometry.py": ("tests/test_disc_geometry.py",)}
+                "disc_geometry.py": ("tests/test_disc_geometry.py",),
+                "root_bracket.py": ("tests/test_analytical_spin_balance.py",),
+                **{m: _FULL for m in ("edge_bevel.py", "furrow_wall.py", "accumulation.py", "face_reaction.py",
+                                      "full_model.py", "bearing.py")}}
 
 
 def _counts(work: Path) -> dict:
