@@ -29,7 +29,6 @@ inner circle, or the soil surface, whichever comes first; dA = r (m . e_r) dpsi_
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from discforce.analytical.quadrature import nodes
