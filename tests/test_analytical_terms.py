@@ -119,12 +119,12 @@ def test_rankine_passive_with_a_surcharge():
 
 
 @pytest.mark.parametrize("sweep,tilt,omega", [(6, 0, 0.0), (6, 10, 2.4), (4, -10, 1.5)])
-def test_bevel_power_equals_an_independent_integral(sweep, tilt, omega):
-    """The power of the bevel's reaction on the moving disc, F.(V x) + Omega T_axle, equals the
-    integral over the bearing band of -sigma_p (v.N_b) - (sigma_p tan(delta) + c_a) |v_tangential|
-    (the pressure resists the advance, friction and adhesion oppose the slide), with the disc point's
-    velocity v = V x + Omega n x X written here from the frame of disc_geometry. This checks the force,
-    the axle torque and the friction's direction together."""
+def test_bevel_reaction_equals_an_independent_integral(sweep, tilt, omega):
+    """The bevel's force, axle torque and area against adaptive quadrature of the traction
+    -sigma_p N_b + (sigma_p tan(delta) + c_a) s over the bearing band, with the slide s of the soil
+    over the bevel (against the tangential part of the disc point's velocity v = V x + Omega n x X)
+    written here in global coordinates from the frame of disc_geometry; and the power of that force
+    on the moving disc, F.(V x) + Omega T, negative (the soil takes work)."""
     from scipy.integrate import dblquad
 
     from discforce.analytical.disc_geometry import frames
@@ -140,31 +140,36 @@ def test_bevel_power_equals_an_independent_integral(sweep, tilt, omega):
     fr = frames(np.array([b]), np.array([a]))
     out = bevel_reaction(sec, fr, np.array([V]), np.array([b]), np.array([omega]), soil, t_b, tb,
                          n_arc=192, n_radial=48)
+    t, n, u = (f[0] for f in fr)
     x = np.array([1.0, 0.0, 0.0])
-    power = out["F"][0] @ (V * x) + omega * out["torque"][0]
-
-    h = D / math.cos(a)
-    c = R - h
+    c = R - D / math.cos(a)
     lo, hi = bearing_arc(np.array([b]), np.array([a]), tb, np.array([math.acos(c / R)]))
 
-    def integrand(rho, psi):
-        # (t, u, n) components; e_r = sin(psi) t - cos(psi) u, n x e_r = -(sin(psi) u + cos(psi) t)
-        v = np.array([V * math.cos(b) - omega * rho * math.cos(psi),
-                      -V * math.sin(b) * math.sin(a) - omega * rho * math.sin(psi),
-                      V * math.sin(b) * math.cos(a)])
-        N = np.array([math.sin(tb) * math.sin(psi), -math.sin(tb) * math.cos(psi), -math.cos(tb)])
-        vN = v @ N
-        slide = np.linalg.norm(v - vN * N)
+    def traction(rho, psi):
+        e_r = math.sin(psi) * t - math.cos(psi) * u
+        X = rho * e_r
+        v = V * x + omega * np.cross(n, X)
+        N = math.sin(tb) * e_r - math.cos(tb) * n  # the bevel's outward normal, into the wall
+        v_tan = v - (v @ N) * N
         sigma = rankine_passive(gamma, coh, phi, max(rho * math.cos(psi) - c, 0.0) * math.cos(a))
-        return (-sigma * vN - (sigma * math.tan(delta) + c_a) * slide) * rho / math.cos(tb)
+        f = -sigma * N - (sigma * math.tan(delta) + c_a) * v_tan / np.linalg.norm(v_tan)
+        return f, X
 
-    ref = dblquad(integrand, lo[0], hi[0], lambda psi: max(R - bw, c / math.cos(psi)), lambda psi: R,
-                  epsrel=1e-10)[0]
-    assert ref < -1.0  # the soil takes work from the disc (watts), a real contact
+    def integral(q):
+        return dblquad(lambda rho, psi: q(*traction(rho, psi)) * rho / math.cos(tb), lo[0], hi[0],
+                       lambda psi: max(R - bw, c / math.cos(psi)), lambda psi: R, epsrel=1e-8)[0]
+
+    F = np.array([integral(lambda f, X, k=k: f[k]) for k in range(3)])
+    T = integral(lambda f, X: np.cross(X, f) @ n)
+    area = integral(lambda f, X: 1.0)
     # Gauss against adaptive quadrature across the kink where the surface cuts the band: the model's
-    # 16 x 4 points are up to 1.6e-3 off, 48 x 12 up to 2.4e-4, 192 x 48 within 1.1e-5, hence these
-    # points and 1e-4
-    assert power == pytest.approx(ref, rel=1e-4)
+    # 16 x 4 points are up to 1.6e-3 off (in power), 48 x 12 up to 2.4e-4, 192 x 48 within 1.1e-5,
+    # hence these points and 1e-4
+    assert np.linalg.norm(F) > 10.0  # a real contact (tens of N)
+    assert out["F"][0] == pytest.approx(F, abs=1e-4 * np.linalg.norm(F))
+    assert out["torque"][0] == pytest.approx(T, abs=1e-4 * np.linalg.norm(F) * R)
+    assert out["area"][0] == pytest.approx(area, rel=1e-4)
+    assert out["F"][0] @ (V * x) + omega * out["torque"][0] < 0.0
 
 
 # ---------------------------------------------------------------------------------------------
