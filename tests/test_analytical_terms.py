@@ -213,6 +213,26 @@ def test_back_face_power_equals_an_independent_integral(omega):
 
     ref = dblquad(integrand, c, R - bw, lambda y: l_range(y)[0], lambda y: max(l_range(y)), epsrel=1e-9)[0]
     assert ref < -0.1  # friction takes work from the disc
+
+    # the force vector and the axle torque: traction sigma_0 n + (sigma_0 tan(delta) + c_a) s, with s
+    # the wall's slide over the disc, -v_plane / |v_plane| (the power above is blind to the friction's
+    # direction to first order)
+    t, n, u = (f[0] for f in fr)
+
+    def traction(l, y):
+        X = l * t - y * u
+        v_plane = (V * math.cos(b) - omega * y) * t - omega * l * u
+        sigma = K0 * gamma * (y - c)
+        return sigma * n - (sigma * math.tan(delta) + c_a) * v_plane / np.linalg.norm(v_plane), X
+
+    def integral(q):
+        return dblquad(lambda l, y: q(*traction(l, y)), c, R - bw, lambda y: l_range(y)[0],
+                       lambda y: max(l_range(y)), epsrel=1e-9)[0]
+
+    F = np.array([integral(lambda f, X, k=k: f[k]) for k in range(3)])
+    T = integral(lambda f, X: np.cross(X, f) @ n)
+    assert out["F"][0] == pytest.approx(F, abs=2e-4 * np.linalg.norm(F))
+    assert out["torque"][0] == pytest.approx(T, abs=2e-4 * np.linalg.norm(F) * R)
     # Gauss over entry angles across a kink (the path's end switches from s_max to the inner circle):
     # the model's 12 x 6 points are 1.3 % off, 64 x 32 6e-4, 256 x 64 4e-5, hence these points and 2e-4
     assert power == pytest.approx(ref, rel=2e-4)
