@@ -236,3 +236,51 @@ def test_back_face_power_equals_an_independent_integral(omega):
     # Gauss over entry angles across a kink (the path's end switches from s_max to the inner circle):
     # the model's 12 x 6 points are 1.3 % off, 64 x 32 6e-4, 256 x 64 4e-5, hence these points and 2e-4
     assert power == pytest.approx(ref, rel=2e-4)
+
+
+@pytest.mark.parametrize("sweep,tilt,omega", [(4, 20, 2.0), (4, -15, 2.4)])
+def test_tilted_back_face_against_its_contact_region(sweep, tilt, omega):
+    """A tilted disc: the wall's soil passes the back face along -m, m the in-plane part of the travel,
+    (cos(beta), -sin(beta) sin(alpha_t)) in (t, u), normalised. A point X of the back face touches
+    the wall where it lies inside the bevel's inner circle (|X| < r - b) and under the surface
+    (y > c), and the soil there entered under the rim (at X + s_e m, |X + s_e m| = r, below the
+    surface) less than s_max = t_b V_p / V_n ago. Force and axle torque summed over that region on
+    a fine grid (midpoint rule) against the model's quadrature along the paths."""
+    from discforce.analytical.disc_geometry import frames
+    from discforce.analytical.furrow_wall import back_face_reaction
+
+    b, a, V = math.radians(sweep), math.radians(tilt), 2 / 3.6
+    t_b, bw = 0.006, 0.006 / math.tan(math.radians(16))
+    gamma, c_a, phi, delta = 18247.0, 3700.0, math.radians(35), math.radians(26.57)
+    soil = {k: np.array([v]) for k, v in (("gamma", gamma), ("c", 9000.0), ("c_a", c_a), ("phi", phi),
+                                          ("delta", delta), ("q", 0.0))}
+    sec = Sections(np.array([R]), np.array([D]), np.array([a]))
+    fr = frames(np.array([b]), np.array([a]))
+    out = back_face_reaction(sec, fr, np.array([V]), np.array([b]), np.array([omega]), soil, t_b, bw,
+                             n_arc=256, n_path=64)
+    t, n, u = (f[0] for f in fr)
+    c = R - D / math.cos(a)
+    mt, mu = math.cos(b), -math.sin(b) * math.sin(a)
+    Vp = math.hypot(mt, mu)
+    mt, mu = mt / Vp, mu / Vp
+    s_max = t_b * Vp / (math.sin(b) * math.cos(a))
+
+    N = 1600
+    dl, dy = 2 * R / N, (R - c) / N
+    l, y = np.meshgrid(-R + dl * (np.arange(N) + 0.5), c + dy * (np.arange(N) + 0.5), indexing="ij")
+    Xm = l * mt - y * mu  # X . m with X = l t - y u
+    s_e = -Xm + np.sqrt(np.maximum(Xm * Xm - (l * l + y * y) + R * R, 0.0))
+    inside = (l * l + y * y < (R - bw) ** 2) & (s_e < s_max) & (y - s_e * mu > c)
+    sigma = (1 - math.sin(phi)) * gamma * (y - c) * math.cos(a)
+    vt, vu = V * math.cos(b) - omega * y, -V * math.sin(b) * math.sin(a) - omega * l  # disc point, in-plane
+    norm = np.hypot(vt, vu)
+    tang = sigma * math.tan(delta) + c_a
+    w = inside * dl * dy
+    Fn, Ft, Fu = np.sum(w * sigma), np.sum(w * tang * -vt / norm), np.sum(w * tang * -vu / norm)
+    F = Fn * n + Ft * t + Fu * u
+    # torque about +n of f at X = l t - y u: (X x f).n = X_u f_t - X_t f_u (t x u = -n)
+    T = np.sum(w * tang * ((-y) * (-vt / norm) - l * (-vu / norm)))
+    assert np.linalg.norm(F) > 1.0 and np.sum(inside) > 10000  # a real contact (newtons), well resolved
+    # the midpoint grid cuts the region's curved edges: 1.3e-4 of |F| seen at 1600^2 cells, hence 1e-3
+    assert out["F"][0] == pytest.approx(F, abs=1e-3 * np.linalg.norm(F))
+    assert out["torque"][0] == pytest.approx(T, abs=1e-3 * np.linalg.norm(F) * R)
