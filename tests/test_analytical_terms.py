@@ -238,7 +238,7 @@ def test_back_face_power_equals_an_independent_integral(omega):
     assert power == pytest.approx(ref, rel=2e-4)
 
 
-@pytest.mark.parametrize("sweep,tilt,omega", [(4, 20, 2.0), (4, -15, 2.4)])
+@pytest.mark.parametrize("sweep,tilt,omega", [(4, 20, 2.0), (4, -15, 2.4), (1, 10, 2.4)])
 def test_tilted_back_face_against_its_contact_region(sweep, tilt, omega):
     """A tilted disc: the wall's soil passes the back face along -m, m the in-plane part of the travel,
     (cos(beta), -sin(beta) sin(alpha_t)) in (t, u), normalised. A point X of the back face touches
