@@ -32,6 +32,7 @@ use particles::ChunkCtx;
 use periodic::MinImage;
 use rayon::ThreadPool;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// Particles per chunk of the per-particle pass (fixed, so results do not depend on threads).
 pub(crate) const CHUNK: usize = 512;
@@ -159,10 +160,16 @@ pub(crate) struct Pipeline {
     pub scratch: Scratch,
     /// whether any particle is frozen (set at every rebuild and sync: freezing forces a rebuild)
     pub any_frozen: bool,
+    /// per pair-loop block and per particle chunk: idle until the next rebuild ([`Pipeline::mark_idle`])
+    pub idle_blocks: Vec<bool>,
+    pub idle_chunks: Vec<bool>,
+    /// whether to skip idle blocks and chunks (always, but for the test that compares the bits)
+    pub skip_idle: bool,
     /// cached stability limit (f64 bits; NO_LIMIT when not computed)
     limit_cache: AtomicU64,
     threads: usize,
-    pool: Option<ThreadPool>,
+    /// shared so that a batch of steps can enter it once ([`Pipeline::steps`])
+    pool: Option<Arc<ThreadPool>>,
     pub times: PhaseTimes,
 }
 
@@ -175,6 +182,9 @@ impl Pipeline {
             bc_chunk: Vec::new(),
             scratch: Scratch::default(),
             any_frozen: false,
+            idle_blocks: Vec::new(),
+            idle_chunks: Vec::new(),
+            skip_idle: true,
             limit_cache: AtomicU64::new(NO_LIMIT),
             threads: 1,
             pool: None,
@@ -201,6 +211,9 @@ impl Pipeline {
             .collect();
         self.mass_factor = state.materials.iter().map(|m| m.mass_factor()).collect();
         self.any_frozen = state.particles.any_frozen();
+        // skipping needs the flags of the lists in use: the next rebuild sets them
+        self.idle_blocks.clear();
+        self.idle_chunks.clear();
         self.index_body_contacts(state);
         self.scratch
             .resize(state.particles.len().div_ceil(CHUNK), state.bodies.len());
@@ -216,6 +229,57 @@ impl Pipeline {
             .collect();
     }
 
+    /// After a rebuild, with frozen particles: mark the pair-loop blocks whose particles no candidate
+    /// pair touches (no pair in their rows, none of them a partner of another row) and that hold no
+    /// sphere-body candidate and no active particle, and the particle chunks that are all frozen with
+    /// no sphere-body candidate. Until the next rebuild nothing can act on them (pairs and body
+    /// contacts come only from the lists, and freezing or waking forces a rebuild), so the step skips
+    /// them: a mostly frozen world costs what its active part costs, not a pass over every particle.
+    /// The accumulators of the idle blocks are zeroed here, once, as the step would have zeroed them.
+    /// The bits are those of a step that visits every particle.
+    pub(crate) fn mark_idle(&mut self, s: &mut State) {
+        self.idle_blocks.clear();
+        self.idle_chunks.clear();
+        let n = s.particles.len();
+        if !self.any_frozen || n == 0 || !self.skip_idle {
+            return;
+        }
+        let nl = &s.contacts.pairs;
+        let (bs, p) = (nl.block, &mut s.particles);
+        let mut idle = vec![true; n.div_ceil(bs)];
+        for i in 0..n {
+            if !p.frozen[i] {
+                idle[i / bs] = false;
+            }
+            let (lo, hi) = (nl.offsets[i] as usize, nl.offsets[i + 1] as usize);
+            if hi > lo {
+                idle[i / bs] = false;
+                for &j in &nl.j[lo..hi] {
+                    idle[(j & crate::state::contacts::PAIR_INDEX) as usize / bs] = false;
+                }
+            }
+        }
+        for e in &s.contacts.bodies {
+            idle[e.particle as usize / bs] = false;
+        }
+        for (b, _) in idle.iter().enumerate().filter(|(_, &q)| q) {
+            for k in b * bs..((b + 1) * bs).min(n) {
+                p.force[k] = DVec3::ZERO;
+                p.torque[k] = DVec3::ZERO;
+                p.roll[k] = 0.0;
+            }
+        }
+        let nch = n.div_ceil(CHUNK);
+        let chunks = (0..nch)
+            .map(|c| {
+                self.bc_chunk[c] == self.bc_chunk[c + 1]
+                    && p.frozen[c * CHUNK..((c + 1) * CHUNK).min(n)].iter().all(|&f| f)
+            })
+            .collect();
+        self.idle_blocks = idle;
+        self.idle_chunks = chunks;
+    }
+
     /// Forget the cached stability limit (particles, bodies or materials changed).
     pub fn invalidate(&self) {
         self.limit_cache.store(NO_LIMIT, Ordering::Relaxed);
@@ -229,14 +293,14 @@ impl Pipeline {
         self.pool = if n == 1 {
             None
         } else {
-            Some(
+            Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
                     .build()
                     .map_err(|e| {
                         DemError::invalid("threads", n, format!("a pool could be built ({e})"))
                     })?,
-            )
+            ))
         };
         self.threads = n;
         Ok(())
@@ -247,7 +311,24 @@ impl Pipeline {
     }
 
     pub fn pool(&self) -> Option<&ThreadPool> {
-        self.pool.as_ref()
+        self.pool.as_deref()
+    }
+
+    /// `n` steps of length dt, entering the thread pool once for all of them: every parallel loop
+    /// inside then runs on the pool's own threads, where entering the pool again costs nothing
+    /// (a worker runs the loop in place). Entering it from outside once per loop cost about a
+    /// quarter of a real run's wall time in hand-offs between threads.
+    pub fn steps(&mut self, s: &mut State, dt: f64, n: u64) -> DemResult<()> {
+        let run = |pipe: &mut Pipeline, s: &mut State| -> DemResult<()> {
+            for _ in 0..n {
+                pipe.step(s, dt)?;
+            }
+            Ok(())
+        };
+        match self.pool.clone() {
+            None => run(self, s),
+            Some(pool) => pool.install(|| run(self, s)),
+        }
     }
 
     /// Bytes held by the workspace's per-particle buffers.
@@ -354,11 +435,12 @@ impl Pipeline {
                 dt,
                 run: self.scratch.kernel,
                 image,
+                idle: &self.idle_blocks,
             };
             for colour in 0..2 {
                 let count = (nblocks + 1 - colour) / 2;
                 // SAFETY: all blocks of one call have the same parity (see PairCtx::block).
-                for_each(self.pool.as_ref(), count, |k| unsafe {
+                for_each(self.pool(), count, |k| unsafe {
                     if image.any() {
                         ctx.block::<true>(2 * k + colour, colour == 0)
                     } else {
@@ -417,10 +499,11 @@ impl Pipeline {
                 out_body: SyncPtr::new(&mut self.scratch.chunk_body),
                 pts: SyncPtr::new(&mut self.scratch.chunk_pts),
                 rolls: SyncPtr::new(&mut self.scratch.chunk_roll),
+                idle: &self.idle_chunks,
             };
             // SAFETY: chunk c touches particles [c CHUNK, (c+1) CHUNK), its own body contacts and
             // its own output slots only.
-            for_each(self.pool.as_ref(), nch, |c| unsafe { ctx.chunk(c) });
+            for_each(self.pool(), nch, |c| unsafe { ctx.chunk(c) });
         }
         let t3 = std::time::Instant::now();
         // 3. reduce in chunk order

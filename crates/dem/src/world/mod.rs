@@ -334,6 +334,25 @@ impl World {
         }
     }
 
+    /// Replace the world by `nx` x `ny` copies of itself side by side along x and y, every
+    /// contact's history carried across the seams as inside (see `state::tiling`): a periodic bed
+    /// tile becomes a seam-free bed `nx` times as long and `ny` times as wide. Copy (i, j) holds
+    /// particle id `id + (i ny + j) n_ids` (n_ids: the ids handed out before). An axis with more
+    /// than one copy must be periodic. Bodies are kept as they are.
+    /// The lists are rebuilt at once, so that the copies' contacts are known (`contacts`, a
+    /// checkpoint) before the first step; on an error the world is left as it was.
+    pub fn tile(&mut self, nx: u32, ny: u32) -> DemResult<()> {
+        let mut tiled = self.state.tiled(nx, ny)?;
+        self.pipe.sync(&tiled);
+        if let Err(e) = self.pipe.rebuild(&mut tiled) {
+            self.pipe.sync(&self.state);
+            return Err(e);
+        }
+        self.state = tiled;
+        self.pipe.sync(&self.state);
+        Ok(())
+    }
+
     /// Periodic axes (x, y).
     pub fn periodic(&self) -> (bool, bool) {
         (self.state.periodic.x, self.state.periodic.y)
@@ -462,10 +481,15 @@ impl World {
         if dt > limit {
             return Err(DemError::UnstableTimeStep { dt, limit });
         }
-        for k in 0..n {
-            self.pipe.step(&mut self.state, dt)?;
-            if every > 0 && (k + 1) % every == 0 && !progress(self.state.step) {
-                return Ok(k + 1);
+        // batches of `every` steps, so that the progress callback runs on the caller's thread
+        let batch = if every > 0 { every } else { n.max(1) };
+        let mut done = 0;
+        while done < n {
+            let k = batch.min(n - done);
+            self.pipe.steps(&mut self.state, dt, k)?;
+            done += k;
+            if k == batch && every > 0 && !progress(self.state.step) {
+                return Ok(done);
             }
         }
         Ok(n)

@@ -12,6 +12,7 @@ mod contact_law;
 mod frozen;
 mod golden;
 mod periodic;
+mod tiling;
 
 /// A fixed plane through `point` with unit normal `normal` (pointing into the particles).
 pub(crate) fn plane(point: DVec3, normal: DVec3, material: u16) -> Body {
@@ -106,6 +107,18 @@ pub(crate) fn soil_in_steel_box(
     .unwrap();
     box_walls(&mut w, lo, hi, 1, false);
     w
+}
+
+/// A cohesive, frictional, rolling-resistant, damped soil pair (periodic and tiling tests).
+pub(crate) fn sticky() -> PairParams {
+    PairParams {
+        e: 0.3,
+        mu: 0.6,
+        mu_r: 0.2,
+        cohesion: 9000.0,
+        n_k: 1.0,
+        n_c: 1.0,
+    }
 }
 
 /// One material, one pair.

@@ -55,27 +55,24 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from discforce.config.constants import G, STEEL
 from discforce.config.lab import ShearConfig
-from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_mohr_coulomb, peak_and_residual
-from discforce.dem.runner import RunFolder, checkpoint_interval
+from discforce.dem.post.mohr_coulomb import PEAK_SMOOTHING, fit_curved_envelope, fit_mohr_coulomb, peak_and_residual
+from discforce.dem.runner import RunFolder
+from discforce.dem.summary import ShearSummary, lab_summary, write_summary
 from discforce.dem.scenarios.lab_cell import (
     WALL_MATERIAL,
     Cell,
-    claim_folder,
-    load_lab_config,
+    entry_points,
     new_sample,
     plate_spec,
     prepare,
     run_samples,
-    start_lab,
     steps_for,
-    with_bed,
 )
 
 __all__ = ["run_shear", "shear_cell", "overlap_area", "sample_names", "shear", "summarize_shear", "start_shear",
@@ -218,7 +215,7 @@ def _proceed(cfg: ShearConfig):
     return proceed
 
 
-def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> ShearSummary:
     """The Mohr-Coulomb lines of the finished samples (module notes)."""
     out: dict[str, Any] = {"kind": "lab-shear", "bulk_density_kg_m3": cfg.bulk_density,
                            "cohesion_energy_density_J_m3": cfg.contact.soil_soil.cohesion_energy_density,
@@ -234,18 +231,24 @@ def summarize_shear(cfg: ShearConfig, samples: dict[str, dict[str, Any]]) -> dic
         sig_r = np.array([s["residual_normal_stress_Pa"] for s in rows])
         peak = np.array([s["peak_shear_Pa"] for s in rows])
         resid = np.array([s["residual_shear_Pa"] for s in rows])
-        out.update(fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name))
+        line = fit_mohr_coulomb(sig, peak, cfg.confidence).to_dict(c_name, phi_name)
+        if test == "interface":  # the top level's n_points and residual_sd_Pa are the soil-soil line's
+            line["interface_n_points"] = line.pop("n_points")
+            line["interface_residual_sd_Pa"] = line.pop("residual_sd_Pa")
+        out.update(line)
+        if test == "soil" and np.all(sig > 0) and np.all(peak > 0):
+            out["curved_envelope"] = fit_curved_envelope(sig, peak, cfg.confidence).to_dict()
         res_fit = fit_mohr_coulomb(sig_r, resid, cfg.confidence).to_dict(c_name, phi_name)
         out["residual" if test == "soil" else "interface_residual"] = res_fit
         out[key] = [[float(a), float(b), float(c)] for a, b, c in zip(sig, peak, resid)]
         out[f"{key}_residual_normal_stress_Pa"] = [float(x) for x in sig_r]
-    return out
+    return ShearSummary.model_validate(out)
 
 
-def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> dict[str, Any]:
+def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> ShearSummary:
     """Run (or continue) every sample of ``cfg`` in ``folder``; returns and writes summary.json."""
     if folder.summary.is_file():
-        return json.loads(folder.summary.read_text())
+        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
     cells = {"soil": shear_cell(cfg, False), "interface": shear_cell(cfg, True)}
 
     def build(name, k):
@@ -255,33 +258,8 @@ def shear(cfg: ShearConfig, folder: RunFolder, *, show: bool = True, every: floa
 
     samples = run_samples(folder, cfg, sample_names(cfg), build, _proceed(cfg), show=show, every=every)
     summary = summarize_shear(cfg, samples)
-    folder.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    write_summary(summary, folder.summary)
     return summary
 
 
-def start_shear(config_file: str | Path, out: str | Path, *, overwrite: bool = False, show: bool = True,
-                checkpoint_every_s: float | None = None) -> dict[str, Any]:
-    """``discforce dem lab shear``: the samples of a ``kind = "lab-shear"`` config in the run folder ``out``."""
-    folder, cfg = start_lab("lab-shear", config_file, out, overwrite)
-    every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
-    try:
-        return shear(cfg, folder, show=show, every=every)
-    finally:
-        folder.release()  # start_lab's folder.create took the folder's lock
-
-
-def resume_shear(folder: RunFolder, *, show: bool = True) -> dict[str, Any]:
-    cfg = with_bed(load_lab_config(folder))
-    return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
-
-
-def run_shear(cfg, path: str | Path, *, show: bool = False) -> dict[str, Any]:
-    """The direct shear test of a config object in the folder ``path`` (created; a rerun continues from its
-    checkpoint, a finished one returns its summary.json; a folder of another config is refused). A
-    ``bed_file`` in the config is applied."""
-    folder = RunFolder(path)
-    folder.path.mkdir(parents=True, exist_ok=True)
-    with folder.lock():
-        cfg = with_bed(cfg)
-        claim_folder(folder, cfg)
-        return shear(cfg, folder, show=show, every=checkpoint_interval(cfg.checkpoint_wall_interval))
+start_shear, resume_shear, run_shear = entry_points("lab-shear", "shear", "direct shear test", shear)
