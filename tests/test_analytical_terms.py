@@ -284,3 +284,35 @@ def test_tilted_back_face_against_its_contact_region(sweep, tilt, omega):
     # the midpoint grid cuts the region's curved edges: 1.3e-4 of |F| seen at 1600^2 cells, hence 1e-3
     assert out["F"][0] == pytest.approx(F, abs=1e-3 * np.linalg.norm(F))
     assert out["torque"][0] == pytest.approx(T, abs=1e-3 * np.linalg.norm(F) * R)
+
+
+def test_back_face_surcharge_adds_its_at_rest_pressure():
+    """A surcharge q adds K_0 q over the whole contact (sigma_0 = K_0 (gamma z + q), Jaky 1944): the
+    normal force grows by K_0 q times the contact area, whatever the depth profile."""
+    from discforce.analytical.disc_geometry import frames
+    from discforce.analytical.furrow_wall import back_face_reaction
+
+    b, phi = math.radians(5), math.radians(35)
+    sec = Sections(np.array([R]), np.array([D]), np.array([0.0]))
+    fr = frames(np.array([b]), np.array([0.0]))
+    base = {"gamma": 18247.0, "c": 0.0, "c_a": 0.0, "phi": phi, "delta": 0.0, "q": 0.0}
+    out = {}
+    for q in (0.0, 4000.0):
+        soil = {k: np.array([v]) for k, v in (base | {"q": q}).items()}
+        out[q] = back_face_reaction(sec, fr, np.array([2 / 3.6]), np.array([b]), np.array([2.0]), soil, 0.006,
+                                    0.006 / math.tan(math.radians(16)))
+    n = fr[1][0]
+    added = out[4000.0]["F"][0] @ n - out[0.0]["F"][0] @ n
+    assert out[0.0]["area"][0] > 0
+    assert added == pytest.approx((1 - math.sin(phi)) * 4000.0 * out[0.0]["area"][0], rel=1e-12)
+
+
+def test_front_bevel_over_many_settings():
+    """With a front bevel the back terms are zero arrays of the settings' size (not a fixed size)."""
+    from discforce.analytical import Options, Soil, predict_many
+
+    soil = Soil(bulk_density=1860, cohesion=9000, adhesion=3700, phi=35, delta=26.57)
+    for size in (2, 5):
+        p = predict_many(np.linspace(4, 30, size), 0.0, rpm=20.0, soil=soil, options=Options(mode="full", bevel_side="front"))
+        assert p.terms["back_face"].shape == (size, 3) and not p.terms["back_face"].any()
+        assert p.terms["edge"].shape == (size, 3) and not p.terms["edge"].any()
