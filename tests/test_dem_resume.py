@@ -51,7 +51,10 @@ def _stage(folder: Path):
 
 def _start_and_stop(cmd, folder: Path, when, sig, timeout=120.0):
     """Start ``cmd``; once ``when(stage, done)`` holds for a checkpoint, send ``sig``; return (rc, stderr)."""
-    p = subprocess.Popen(cmd, cwd=ROOT, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # the child takes SIGINT as a terminal would deliver it, even where this suite runs as a background job
+    # of a non-interactive shell (which starts its commands with SIGINT ignored, inherited by the child)
+    p = subprocess.Popen(cmd, cwd=ROOT, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     t0 = time.monotonic()
     sent = False
     while p.poll() is None and time.monotonic() - t0 < timeout:
