@@ -315,6 +315,23 @@ def run_samples(folder: RunFolder, cfg, names: Sequence[str],
     return done
 
 
+def run_one_sample(cfg, folder: RunFolder, cell: Cell, proceed, *, show: bool, every: float):
+    """A test of one sample (compression, cone): its summary.json if written, else run (or continue) the
+    sample in ``folder`` with ``proceed`` and write its typed summary."""
+    from discforce.dem.summary import lab_summary, write_summary
+
+    if folder.summary.is_file():
+        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
+
+    def build(name, k):
+        return new_sample(cfg, cell, cfg.sample_height, cfg.seed + k)
+
+    done = run_samples(folder, cfg, ["sample"], build, proceed, show=show, every=every)
+    summary = lab_summary(done["sample"], str(folder.path / "samples.json"))
+    write_summary(summary, folder.summary)
+    return summary
+
+
 def start_lab(kind: str, config_file: str | Path, out: str | Path, overwrite: bool):
     """Create a run folder for a laboratory test's config; returns (folder, config with its bed applied)."""
     from discforce.config.dem import load_scenario

@@ -22,7 +22,6 @@ plate lost the soil (``rebound_density_kg_m3``), the settled density and the sam
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import numpy as np
@@ -30,17 +29,16 @@ import numpy as np
 from discforce.config.lab import CompressionConfig
 from discforce.config.constants import STEEL
 from discforce.dem.runner import RunFolder
-from discforce.dem.summary import CompressionSummary, lab_summary, write_summary
+from discforce.dem.summary import CompressionSummary
 from discforce.dem.scenarios.lab_cell import (
+    run_one_sample,
     PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
     entry_points,
-    new_sample,
     plate_bottom,
     plate_spec,
     prepare,
-    run_samples,
     sample_density,
     steps_for,
 )
@@ -139,17 +137,8 @@ def _summary(cfg: CompressionConfig, data, n: int) -> CompressionSummary:
 def compress(cfg: CompressionConfig, folder: RunFolder, *, show: bool = True,
              every: float = 120.0) -> CompressionSummary:
     """Run (or continue) the compression test of ``cfg`` in ``folder``; returns and writes summary.json."""
-    if folder.summary.is_file():
-        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
     cell = compression_cell(cfg)
-
-    def build(name, k):
-        return new_sample(cfg, cell, cfg.sample_height, cfg.seed + k)
-
-    done = run_samples(folder, cfg, ["sample"], build, _proceed(cfg, cell), show=show, every=every)
-    summary = lab_summary(done["sample"], str(folder.path / "samples.json"))
-    write_summary(summary, folder.summary)
-    return summary
+    return run_one_sample(cfg, folder, cell, _proceed(cfg, cell), show=show, every=every)
 
 
 start_compress, resume_compress, run_compression = entry_points("lab-compress", "compress", "confined compression test", compress)

@@ -20,7 +20,6 @@ with the whole cone in the soil (its base below the surface).
 
 from __future__ import annotations
 
-import json
 import math
 from typing import Any
 
@@ -29,20 +28,19 @@ import numpy as np
 from discforce.config.constants import STEEL
 from discforce.config.lab import ConeConfig
 from discforce.dem.runner import RunFolder
-from discforce.dem.summary import ConeSummary, lab_summary, write_summary
+from discforce.dem.summary import ConeSummary
 from discforce.dem.scenarios.bed import surface_tops
 from discforce.dem.scenarios.lab_cell import (
+    run_one_sample,
     DECISION_INTERVAL,
     IDENTITY,
     PLATE_MATERIAL,
     WALL_MATERIAL,
     Cell,
     entry_points,
-    new_sample,
     plate_bottom,
     plate_spec,
     prepare,
-    run_samples,
     steps_for,
 )
 
@@ -148,17 +146,8 @@ def _summary(cfg: ConeConfig, data, n: int) -> ConeSummary:
 
 def cone_test(cfg: ConeConfig, folder: RunFolder, *, show: bool = True, every: float = 120.0) -> ConeSummary:
     """Run (or continue) the cone test of ``cfg`` in ``folder``; returns and writes summary.json."""
-    if folder.summary.is_file():
-        return lab_summary(json.loads(folder.summary.read_text()), str(folder.summary))
     cell = cone_cell(cfg)
-
-    def build(name, k):
-        return new_sample(cfg, cell, cfg.sample_height, cfg.seed + k)
-
-    done = run_samples(folder, cfg, ["sample"], build, _proceed(cfg, cell), show=show, every=every)
-    summary = lab_summary(done["sample"], str(folder.path / "samples.json"))
-    write_summary(summary, folder.summary)
-    return summary
+    return run_one_sample(cfg, folder, cell, _proceed(cfg, cell), show=show, every=every)
 
 
 start_cone, resume_cone, run_cone = entry_points("lab-cone", "cone", "cone penetrometer test", cone_test)
