@@ -6,8 +6,9 @@
 * A windowed run killed with SIGKILL and resumed gives the same summary.json (all but its timing) and
   forces.csv as the same run uninterrupted.
 * At the quick scale (examples/paper/quick/sweep45-tilt0.toml on one bed) the default window against no
-  window: the steady means of draught, vertical and side force, averaged over six realisations of
-  each, agree within two combined standard errors and within 10 % (see the test for why six).
+  window: the means of draught, vertical and side force over the travel where both runs are engaged,
+  averaged over six realisations of each, agree within two combined standard errors and within 10 %
+  (see the test for why six).
 """
 
 import json
@@ -134,39 +135,49 @@ FACTORS = (0.2, 0.199, 0.198, 0.201, 0.196, 0.197)  # time step factors: six rea
 def test_quick_scale_window_changes_no_steady_mean(tmp_path):
     """examples/paper/quick/sweep45-tilt0.toml with its own [window] (the default margins) against
     --window off on one quick bed, each run at six time step factors (0.2, 0.199, 0.198, 0.201, 0.196,
-    0.197): twelve quick runs, about six minutes on 2 free cores (ten on a busy machine).
+    0.197): twelve quick runs, about six minutes on 2 free cores (fifteen on a busy machine).
 
     Why not one run of each, compared on their steady means with the standard errors from each
     record's autocorrelation, as first planned: a disc run is chaotic, and at this scale (30 mm
-    particles; a steady window of about 120 mm of travel, four particle diameters, each run its own)
-    two runs *without* a window whose time steps differ by 1.5 % differ in their steady means by 6-14 %,
-    two to four of their combined autocorrelation standard errors (43-131 N). The scatter between
-    realisations is several times what one record's autocorrelation says. So: the mean over the six
-    runs of each mode of the summary's steady means, the standard error of each from the scatter of its
-    six runs, s / sqrt(6). Tolerances: the issue's, two combined standard errors (a 95 % two-sided test
-    of equal means) and 10 % of the no-window mean. Measured (these factors): draught +1.9 %, vertical
-    +6.2 %, side +2.7 %, at 0.4, 1.0 and 0.6 combined standard errors. The run is deterministic, so the
-    outcome is too."""
+    particles, about 320 mm of engaged travel) two runs *without* a window whose time steps differ by
+    1.5 % differ in their means by 6-14 %, two to four of their combined autocorrelation standard errors.
+    The scatter between realisations is several times what one record's autocorrelation says. So: each
+    run's mean over the stretch of travel where both runs of its pair are engaged
+    (:func:`~discforce.dem.post.run_comparison.compare_runs`: the same stretch for all twelve, to a
+    force row), the mean over the six runs of each mode, and the standard error of each from the scatter
+    of its six runs, s / sqrt(6). The same stretch matters: the quick bin is too short for a steady
+    state (the vertical force rises by half along the record), so each run's own summary window (a
+    steady window in some runs, the whole engaged record in others) would compare different parts of
+    the record; with them the vertical force differed by 2.1 standard errors. Tolerances: the issue's,
+    two combined standard errors (a 95 % two-sided test of equal means) and 10 % of the no-window mean.
+    Measured (these factors, the engine since the pair-orientation fix of U_t): over x = 0.215-0.535 m,
+    draught -0.3 %, vertical +2.1 %, side -0.4 %, at -0.13, +0.84 and -0.14 combined standard errors.
+    The run is deterministic, so the outcome is too."""
+    from discforce.dem.post.run_comparison import compare_runs
     from discforce.dem.scenarios.bed import start_bed
 
     bed = tmp_path / "bed"
     start_bed(QUICK / "bed.toml", bed, show=False)
     src = QUICK / "sweep45-tilt0.toml"
     assert load_toml(src)["window"] == {"mode": "auto"}
+    keys = ("draught_N", "vertical_N", "side_N")
     means = {"auto": [], "off": []}
     for f in FACTORS:
         cfg = tmp_path / f"q45-{f}.toml"
         cfg.write_text(src.read_text().replace('\nlog_interval', f"\ntime_step_factor = {f}\nlog_interval", 1))
         for mode in means:
             s = start_run(cfg, tmp_path / f"{mode}-{f}", bed=bed, window=mode, show=False)
-            means[mode].append([s[f"{k}_N"] for k in ("draught", "vertical", "side")])
             if mode == "auto":
                 assert s["active_particles_mean"] < 0.95 * s["particles"]  # the window does freeze
-    for j, k in enumerate(("draught", "vertical", "side")):
+        pair = compare_runs(tmp_path / f"off-{f}", tmp_path / f"auto-{f}")
+        assert pair.x_range_m[1] - pair.x_range_m[0] > 0.25  # most of the bin's engaged travel
+        means["off"].append([pair.components[k].mean_a for k in keys])
+        means["auto"].append([pair.components[k].mean_b for k in keys])
+    for j, k in enumerate(keys):
         a = np.array([m[j] for m in means["auto"]])
         b = np.array([m[j] for m in means["off"]])
         se = math.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
-        print(f"{k}: auto {a.mean():.1f}, off {b.mean():.1f} N, difference {a.mean() - b.mean():+.1f} N, "
-              f"combined se {se:.1f} N")
+        print(f"{k}: auto {a.mean():.1f}, off {b.mean():.1f} N, difference {a.mean() - b.mean():+.1f} N "
+              f"({100 * (a.mean() / b.mean() - 1):+.1f} %), combined se {se:.1f} N")
         assert abs(a.mean() - b.mean()) <= 2.0 * se, k
         assert abs(a.mean() - b.mean()) <= 0.10 * abs(b.mean()), k
