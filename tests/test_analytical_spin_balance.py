@@ -68,6 +68,28 @@ def test_bracketed_root_evaluates_only_what_has_not_converged():
     assert len(calls) <= math.ceil(math.log2(1.0 / 1e-10))
 
 
+def test_bracketed_root_is_as_quick_as_brents_method_where_smooth():
+    """Chandrupatla's claim (module notes): about as fast as Brent's method on a smooth function. Each
+    equation is evaluated no more often than scipy's brentq evaluates it to the same tolerances (its
+    function_calls, the bracket's two ends included, which bracketed_root is given): 7-17 here, where
+    bisection needs 41-44 steps. A wrong interpolation step (or none) falls back to bisection and
+    still finds the root, so only the count tells."""
+    c = np.array([0.5, 2.0, 27.0, 1e3])
+    calls = np.zeros(4, int)
+
+    def f(i, x):
+        np.add.at(calls, i, 1)
+        return x**3 - c[i]
+
+    a, b = np.zeros(4), np.full(4, 12.0)
+    x = bracketed_root(f, a, b, a**3 - c, b**3 - c, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(x, np.cbrt(c), rtol=1e-12, atol=1e-15)
+    brent = [brentq(lambda x: x**3 - ci, 0.0, 12.0, xtol=1e-15, rtol=1e-12, full_output=True)[1].function_calls
+             for ci in c]
+    assert np.all(calls <= brent), (calls, brent)
+    assert np.all(calls < np.log2(12.0 / (1e-12 * np.cbrt(c))) / 2)  # under half bisection's count
+
+
 def test_root_from_zero_widens_and_leaves_the_still():
     """The bracket [0, hi] is doubled until it holds the root; equations not moving, or without a
     sign change, give 0."""
