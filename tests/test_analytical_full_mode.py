@@ -117,6 +117,51 @@ def test_face_without_spin_at_sweep_90_is_the_wide_blade():
     assert out["torque"][0] == pytest.approx(0.0, abs=1e-9)  # symmetric about the chord's midpoint
 
 
+@pytest.mark.parametrize("sweep,tilt,omega", [(45, 0, 1.5), (26, 20, 1.0), (60, -10, 0.0)])
+def test_face_reaction_equals_an_independent_integral(sweep, tilt, omega):
+    """Force and axle torque of the face over part of the chord, a turning disc at an oblique sweep,
+    against adaptive quadrature of the traction p [-cos(delta) n + sin(delta) e] + (c_a / cos(alpha_t)) e
+    per dl dz, written here in global coordinates: X = l t - y u with y = c + z / cos(alpha_t), the
+    soil's slip relative to the disc (-V cos(beta) t + k u) - Omega n x X (the soil's own slide along
+    the face minus the disc point's spin velocity, from np.cross, not from slip.slip), the torque
+    (X x f).n. The sweep-90 test above cannot see the sign of the friction along the trace, the depth
+    of a point or the torque (all zero or symmetric there). The spins keep the slip's centre of
+    rotation (y* = V cos(beta) / Omega > r) off the face, so e is smooth and the model's 16 x 2 x 6
+    Gauss points meet adaptive quadrature to 1e-8 of |F|."""
+    b, a = math.radians(sweep), math.radians(tilt)
+    sec = Sections(np.array([R]), np.array([D]), np.array([a]))
+    fr = frames(np.array([b]), np.array([a]))
+    t, n, u = (x[0] for x in fr)
+    L = float(sec.chord[0])
+    l0, l1 = -0.3 * L, 0.5 * L  # an active part that is not the whole chord
+    A1, Au, A5, k = 2.0e4, 7.0e4, 800.0, 0.12
+    delta, c_a = SOIL.delta, SOIL.adhesion
+    out = face_reaction(sec, np.array([l0]), np.array([l1]), np.array([A1]), lambda l: np.full(l.shape, Au),
+                        np.array([A5]), np.array([delta]), np.array([c_a]), fr, np.array([k]), np.array([V]),
+                        np.array([b]), np.array([omega]))
+    c = float(sec.centre_height[0])
+    depth = lambda l: (math.sqrt(R * R - l * l) - c) * math.cos(a)  # noqa: E731
+
+    def traction(z, l):
+        d = depth(l)
+        p = 2.0 * A1 * z + Au + 2.0 * A5 * z / d
+        X = l * t - (c + z / math.cos(a)) * u
+        slip = -V * math.cos(b) * t + k * u - omega * np.cross(n, X)
+        e = slip / np.linalg.norm(slip)
+        return p * (-math.cos(delta) * n + math.sin(delta) * e) + c_a / math.cos(a) * e, X
+
+    def integral(q):
+        return dblquad(lambda z, l: q(*traction(z, l)), l0, l1, lambda l: 0.0, depth, epsabs=1e-10, epsrel=1e-11)[0]
+
+    F = np.array([integral(lambda f, X, i=i: f[i]) for i in range(3)])
+    T = integral(lambda f, X: np.cross(X, f) @ n)
+    size = np.linalg.norm(F)
+    assert size > 100.0  # a loaded face (kN)
+    assert out["F"][0] == pytest.approx(F, abs=1e-8 * size)
+    assert out["torque"][0] == pytest.approx(T, abs=1e-8 * size * R)
+    assert abs(T) > 1e-3 * size * R  # a torque to get right (not zero by symmetry)
+
+
 def test_full_face_alone_at_sweep_90_equals_paper_mode():
     """With no spin at sweep 90 the exact slip and the paper's eqs. 9-18 both give friction up the face."""
     for tilt in (0, 20):
