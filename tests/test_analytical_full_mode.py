@@ -163,12 +163,14 @@ def test_face_reaction_equals_an_independent_integral(sweep, tilt, omega):
 
 
 def test_full_face_alone_at_sweep_90_equals_paper_mode():
-    """With no spin at sweep 90 the exact slip and the paper's eqs. 9-18 both give friction up the face."""
-    for tilt in (0, 20):
-        p = predict(Operation(sweep=90, tilt=tilt), SOIL, None, Options())
-        f = predict(Operation(sweep=90, tilt=tilt), SOIL, None, ONLY_FACE)
-        for k in ("draught_N", "vertical_N", "side_N", "P_N"):
-            assert getattr(f, k) == pytest.approx(getattr(p, k), rel=1e-8, abs=1e-8)  # quadratures differ
+    """With no spin at sweep 90 the exact slip and the paper's eqs. 9-18 both give friction up the face;
+    also with a surcharge q on the surface (the A_3 = q N_q part, 4 kPa)."""
+    for soil in (SOIL, SOIL.replace(surcharge=4000.0)):
+        for tilt in (0, 20):
+            p = predict(Operation(sweep=90, tilt=tilt), soil, None, Options())
+            f = predict(Operation(sweep=90, tilt=tilt), soil, None, ONLY_FACE)
+            for k in ("draught_N", "vertical_N", "side_N", "P_N"):
+                assert getattr(f, k) == pytest.approx(getattr(p, k), rel=1e-8, abs=1e-8)  # quadratures differ
 
 
 # ---------------------------------------------------------------------------------------------
@@ -275,6 +277,21 @@ def test_back_face_force_matches_an_independent_integral():
     # 0.2 % seen with 64 x 32 points, so 1 %
     assert out["F"][0] @ n == pytest.approx(ref, rel=1e-2)
     assert out["band_m"][0] == pytest.approx(s_max)
+
+
+def test_back_face_term_enters_the_total():
+    """At sweep 6 (tilts 0 and 20) the back face still touches the wall the bevel pushed aside: its term
+    is there (1.7-2.9 N of draught and vertical force at 20 rpm, of the order of K_0 gamma z over a band
+    of millimetres) and the whole force is the force without it plus that term (to 1e-9 N: the same
+    prescribed rpm, so the other terms do not change)."""
+    for tilt in (0, 20):
+        op = Operation(sweep=6, tilt=tilt, rpm=20)
+        a = predict(op, SOIL, None, FULL)
+        b = predict(op, SOIL, None, FULL.replace(back_face=False))
+        term = a.terms["back_face"]
+        assert term["draught_N"] > 1.0 and term["vertical_N"] > 1.0
+        for k in ("draught_N", "vertical_N", "side_N"):
+            assert getattr(a, k) - getattr(b, k) == pytest.approx(term[k], abs=1e-9)
 
 
 def test_back_face_vanishes_towards_sweep_90():
