@@ -156,7 +156,7 @@ def test_face_reaction_equals_an_independent_integral(sweep, tilt, omega):
     F = np.array([integral(lambda f, X, i=i: f[i]) for i in range(3)])
     T = integral(lambda f, X: np.cross(X, f) @ n)
     size = np.linalg.norm(F)
-    assert size > 100.0  # a loaded face (kN)
+    assert size > 100.0  # a loaded face (about 1 kN with these A values)
     assert out["F"][0] == pytest.approx(F, abs=1e-8 * size)
     assert out["torque"][0] == pytest.approx(T, abs=1e-8 * size * R)
     assert abs(T) > 1e-3 * size * R  # a torque to get right (not zero by symmetry)

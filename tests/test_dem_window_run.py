@@ -153,14 +153,13 @@ def test_quick_scale_window_changes_no_steady_mean(tmp_path):
     Measured (these factors, the engine since the pair-orientation fix of U_t): over x = 0.215-0.535 m,
     draught -0.3 %, vertical +2.1 %, side -0.4 %, at -0.13, +0.84 and -0.14 combined standard errors.
     The run is deterministic, so the outcome is too."""
-    from discforce.dem.post.run_comparison import compare_runs
+    from discforce.dem.post.run_comparison import COMPONENTS as keys, compare_runs
     from discforce.dem.scenarios.bed import start_bed
 
     bed = tmp_path / "bed"
     start_bed(QUICK / "bed.toml", bed, show=False)
     src = QUICK / "sweep45-tilt0.toml"
     assert load_toml(src)["window"] == {"mode": "auto"}
-    keys = ("draught_N", "vertical_N", "side_N")
     means = {"auto": [], "off": []}
     for f in FACTORS:
         cfg = tmp_path / f"q45-{f}.toml"
