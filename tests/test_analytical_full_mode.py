@@ -387,6 +387,24 @@ def test_forces_change_little_with_rpm_near_table4(sweep, tilt):
     assert np.all(np.abs(F[1:] - F[0]) < 0.10 * size), (F, size)
 
 
+@pytest.mark.parametrize("sweep", [6, 26, 45])
+@pytest.mark.parametrize("tilt", [0, 20])
+def test_free_disc_forces_hardly_depend_on_hub_drag(sweep, tilt):
+    """A free disc's rpm is set by the soil's torque, which changes fast with the spin (by 11-33 N m
+    over Table 4's rpm +-6 % at these settings): a hub drag of 2 N m, about a hundred times the bearing
+    model's 0.01-0.03 N m, slows the disc by under 2 % and moves each component by under 10 % of its own
+    value. So a 6 % change of rpm at a given soil means a torque on the disc changed by 5-17 N m; by the
+    moment balance about the axle that torque has its reaction in the soil's force along the trace (the
+    README's rotation section), which is why at small sweep the draught, unlike the resultant, follows an
+    imposed rpm."""
+    op = Operation(sweep=sweep, tilt=tilt, predict_rotation=True)
+    free = predict(op, SOIL, None, FULL)
+    drag = predict(op, SOIL, None, FULL.replace(bearing_torque=2.0))
+    assert 0.98 * free.rpm < drag.rpm < free.rpm
+    for k in ("draught_N", "vertical_N", "side_N"):
+        assert abs(getattr(drag, k) - getattr(free, k)) < 0.10 * abs(getattr(free, k)), k
+
+
 def test_paper_mode_swings_with_rpm():
     """The defect: at sweep 45 deg, 18.45 -> 19.5 rpm moves the paper mode's side force by 70 %."""
     p = predict_many(45, 0, rpm=np.array([18.45, 19.5]), soil=SOIL)
