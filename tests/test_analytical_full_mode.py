@@ -346,6 +346,31 @@ def test_heap_adds_draught_most_at_sweep_90():
     assert gain[1] > gain[0] > 0
 
 
+def test_heap_enters_the_face_force_as_q_N_q():
+    """Sweep 90 deg, no spin, the face alone: the heap adds dP = N_q * integral of q(l) d_i(l) dl over the
+    whole chord (eq. 3's surcharge term) along the wide blade's direction, so dD = dP cos(delta) and
+    dV = dP sin(delta); q(l) from the spill-bound heap written out here (H_0 = (L/2 - |l|) tan(phi_r),
+    mean over f = m d_i by quad). Tolerance: the two quadratures agree to 1e-15 here; 1e-9 is room."""
+    op = Operation(sweep=90, tilt=0, rpm=0)
+    on = predict(op, SOIL, None, ONLY_FACE.replace(heap=True))
+    off = predict(op, SOIL, None, ONLY_FACE)
+    m, N_q = on.factors["m"], on.factors["N_q"]
+    L = 2 * math.sqrt(R * R - (R - D) ** 2)
+    tr = math.tan(SOIL.repose_angle)
+
+    def depth(l):
+        return math.sqrt(R * R - l * l) - (R - D)
+
+    def q(l):
+        H0, f = (L / 2 - abs(l)) * tr, m * depth(l)
+        return SOIL.unit_weight * quad(lambda e: max(H0 - e * tr, 0.0), 0, f, points=[min(H0 / tr, f)])[0] / f
+
+    dP = N_q * quad(lambda l: q(l) * depth(l), -L / 2, L / 2, points=[0.0], limit=200)[0]
+    assert dP > 10.0  # the heap is there (about 33 N)
+    assert on.draught_N - off.draught_N == pytest.approx(dP * math.cos(SOIL.delta), rel=1e-9)
+    assert on.vertical_N - off.vertical_N == pytest.approx(dP * math.sin(SOIL.delta), rel=1e-9)
+
+
 # ---------------------------------------------------------------------------------------------
 # The whole: continuity, rpm sensitivity, torque balance, symmetry
 # ---------------------------------------------------------------------------------------------

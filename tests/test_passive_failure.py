@@ -8,6 +8,7 @@ or an independent log-spiral limit-equilibrium estimate computed here.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -335,7 +336,9 @@ def test_factors_are_cached():
     (dict(phi=D(30), delta=D(31), rake=D(90)), "delta"),
     (dict(phi=D(30), delta=D(10), rake=0.0), "rake"),
     (dict(phi=D(30), delta=D(10), rake=D(180)), "rake"),
-    (dict(phi=float("nan"), delta=0.0, rake=D(90)), "phi"),
+    (dict(phi=float("nan"), delta=0.0, rake=D(90)), "phi = nan: must be a finite angle"),
+    (dict(phi=D(30), delta=float("inf"), rake=D(90)), "delta = inf: must be a finite angle"),
+    (dict(phi=D(30), delta=D(10), rake="90"), "rake = '90': must be a finite angle"),
     (dict(phi=D(30), delta=D(10), rake=D(90), method="log"), "method"),
     (dict(phi=D(30), delta=D(10), rake=D(90), minimise="N_c"), "minimise"),
     (dict(phi=D(30), delta=D(10), rake=D(90), weights=(1, 2)), "weights"),
@@ -343,7 +346,8 @@ def test_factors_are_cached():
     (dict(phi=D(30), delta=D(10), rake=D(90), weights=(0, 0, 0, 0, 0)), "weights"),
 ])
 def test_bad_arguments_raise(kwargs, name):
-    with pytest.raises(ValueError, match=name):
+    """The message starts with the argument's name (and says why, for a value that is no number)."""
+    with pytest.raises(ValueError, match="^" + re.escape(name)):
         factors(**kwargs)
 
 
