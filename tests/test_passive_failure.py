@@ -351,6 +351,20 @@ def test_bad_arguments_raise(kwargs, name):
         factors(**kwargs)
 
 
+@pytest.mark.parametrize("kwargs,text", [
+    (dict(phi=D(50), delta=0.0, rake=D(90)), "phi = 0.872664 rad (50 deg): allowed range 0 < phi < 50 deg"),
+    (dict(phi=D(30), delta=D(31), rake=D(90)),
+     "delta = 0.541052 rad (31 deg): allowed range 0 <= delta <= phi = 30 deg"),
+    (dict(phi=D(30), delta=D(10), rake=D(180)), "rake = 3.141592 rad (180 deg): allowed range 0 < rake < 180 deg"),
+])
+def test_range_errors_give_the_value_and_the_range_in_degrees(kwargs, text):
+    """Angles are radians inside; the message gives the value in both units (radians to 6 digits here)."""
+    with pytest.raises(ValueError) as err:
+        factors(**kwargs)
+    msg = re.sub(r"(\d+\.\d{6})\d+", r"\1", str(err.value))  # the repr's radians cut to 6 decimals
+    assert msg == text
+
+
 def test_curved_without_an_admissible_field_raises_naming_the_rake():
     with pytest.raises(sc.NoStressField, match="rake"):
         factors(D(35), D(35), D(10), method="curved")
