@@ -245,6 +245,8 @@ def test_contact_band_and_at_rest_pressure():
     Vp = math.hypot(math.cos(b), math.sin(b) * math.sin(a))
     assert contact_band(np.array([Vp]), np.array([b]), np.array([a]), 0.006)[0] == pytest.approx(
         0.006 * Vp / (math.sin(b) * math.cos(a)))
+    # a plane that does not leave the wall (sweep 0) keeps touching it all along
+    assert contact_band(np.array([1.0]), np.array([0.0]), np.array([a]), 0.006)[0] == math.inf
 
 
 def test_back_face_force_matches_an_independent_integral():
