@@ -85,6 +85,15 @@ def test_stated_effects_verdicts_of_paper_mode(curved_rows):
     for name, (verdict, value) in expected.items():
         assert effects[name]["verdict"] == verdict, name
         assert effects[name]["model_value"] == pytest.approx(value, rel=REL)
+    # the trends over sweep, at each tilt (section 3 names none): the paper's four sweeps
+    trends = {
+        "side force rises up to 26 deg sweep, then falls steeply (tilt 0)": (26.0, "agrees"),
+        "side force rises up to 26 deg sweep, then falls steeply (tilt 20)": (6.0, "disagrees"),
+        "vertical force falls until 26 deg sweep, then rises strongly (tilt 0)": (6.0, "disagrees"),
+        "vertical force falls until 26 deg sweep, then rises strongly (tilt 20)": (45.0, "disagrees"),
+    }
+    for name, (at, verdict) in trends.items():
+        assert (effects[name]["model_value"], effects[name]["verdict"]) == (at, verdict), name
     side90 = effects["tilt 0->20 deg lowers side at sweep 90 deg"]
     assert side90["verdict"] == "not comparable"
     assert side90["agrees"] is False

@@ -88,7 +88,7 @@ def test_paper_writes_its_outputs(tmp_path, capsys):
     for f in ("analytical.csv", "summary.json", "forces_vs_sweep.png", "report.html", "metrics.json"):
         assert (tmp_path / f).stat().st_size > 0, f
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert len(s["rows"]) == 8 and len(s["stated_effects"]) == 8
+    assert len(s["rows"]) == 8 and len(s["stated_effects"]) == 10  # 6 tilt effects, 2 trends x 2 tilts
     # each row ran at Table 4's rpm; 90 deg sweep has no rotation and no side force
     by = {(r["sweep_deg"], r["tilt_deg"]): r for r in s["rows"]}
     assert by[(26.0, 20.0)]["rpm"] == pytest.approx(19.38)
