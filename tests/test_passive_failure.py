@@ -124,7 +124,9 @@ def test_planar_total_minimum_lies_between_the_single_factor_minima():
 
 
 def test_planar_without_a_finite_wedge_raises():
-    with pytest.raises(ValueError, match="rake"):
+    """rake + delta + phi = 185 deg: no wedge; the message gives the rake in degrees and the way out."""
+    with pytest.raises(ValueError, match=r"^rake = 1\.745\d* rad \(100 deg\): the planar wedge has no finite "
+                       r"solution when rake \+ delta \+ phi >= 180 deg; use method='curved'$"):
         factors(D(45), D(40), D(100), method="planar")
 
 
