@@ -93,6 +93,22 @@ def _run_watched(cmd: list[str], work: Path, env: dict, stall_s: float) -> tuple
         return status, log.read()
 
 
+def _restore_after_crash(copy: Path, original: Path) -> int | None:
+    """mutmut 2.5 sometimes stops with "Attribute Mutant.line is required" while a mutant is applied,
+    and leaves the module mutated: a restart would then mutate a mutant. Put the original back with the
+    line that differed marked ``# pragma: no mutate`` (mutmut's own marker) and return its number
+    (1-based), or None if the copy is not mutated."""
+    now, orig = copy.read_text().splitlines(), original.read_text().splitlines()
+    diff = [i for i, (a, b) in enumerate(zip(now, orig)) if a != b and "# pragma: no mutate" not in a]
+    if not diff and len(now) == len(orig):
+        return None
+    i = diff[0] if diff else min(len(now), len(orig)) - 1
+    lines = [a if "# pragma: no mutate" in a else b for a, b in zip(now, orig)] if len(now) == len(orig) else orig
+    lines[i] = orig[i] + "  # pragma: no mutate"
+    copy.write_text("\n".join(lines) + "\n")
+    return i + 1
+
+
 def survivors(results: str) -> list[int]:
     """Mutant ids listed under "Survived" in ``mutmut results`` (ids and ranges such as 12-14)."""
     if "Survived" not in results:
@@ -154,15 +170,26 @@ def main() -> None:
         cmd = [sys.executable, "-c", _NO_CYCLE, "run", "--paths-to-mutate", f"python/discforce/analytical/{m}",
                "--runner", runner, "--tests-dir", "tests", "--no-progress"]
         crashed = False
+        skipped: list[int] = []
         for _ in range(args.restarts + 1):
             status, text = _run_watched(cmd, work, env, args.stall)
             crashed = "Traceback" in text
+            if crashed:
+                line = _restore_after_crash(work / "python/discforce/analytical" / m,
+                                            ROOT / "python/discforce/analytical" / m)
+                if line is not None:
+                    skipped.append(line)
+                    print(f"     {m}: mutmut stopped on line {line}; restored, that line left out, "
+                          "restarted (it resumes)", flush=True)
+                    continue
             if status != "stalled":
                 break
             print(f"     {m}: no mutant finished in {args.stall:g} s; mutmut restarted (it resumes)", flush=True)
         results = subprocess.run([mutmut, "results"], cwd=work, env=env, capture_output=True, text=True).stdout
         counts = _counts(work)
-        head = f"==== {m}: {counts}" + (" (mutmut stopped with an error part-way)" if crashed else "")
+        head = (f"==== {m}: {counts}" + (" (mutmut stopped with an error part-way)" if crashed else "")
+                + (f" (lines left out after mutmut stopped on them: {skipped}; try their mutants by hand)"
+                   if skipped else ""))
         print(head, flush=True)
         lines.append(head)
         for i in survivors(results):
