@@ -302,6 +302,9 @@ def test_curved_factor_choices_are_consistent():
     # m blends the weight and weightless extents by each term's share of the force
     assert factors(ph, de, D(90), weights=(1, 0, 0, 0, 0)).m == pytest.approx(cf.m_gamma, rel=1e-12)
     assert factors(ph, de, D(90), weights=(0, 0, 0, 1, 0)).m == pytest.approx(cf.m_weightless, rel=1e-12)
+    # also where the weighted sum of the factors is below 1 (adhesion alone, N_ca = 0.75 here)
+    assert cf.N_ca < 1.0
+    assert factors(ph, de, D(90), weights=(0, 0, 1, 0, 0)).m == pytest.approx(cf.m_weightless, rel=1e-12)
     # the factors themselves do not depend on the weights
     g = factors(ph, de, D(90), weights=(3, 1, 0.5, 0, 0.1))
     assert (g.N_gamma, g.N_c, g.N_ca, g.N_q, g.N_a) == (f.N_gamma, f.N_c, f.N_ca, f.N_q, f.N_a)
