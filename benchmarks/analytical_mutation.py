@@ -99,14 +99,16 @@ def _restore_after_crash(copy: Path, original: Path) -> int | None:
     line that differed marked ``# pragma: no mutate`` (mutmut's own marker) and return its number
     (1-based), or None if the copy is not mutated."""
     now, orig = copy.read_text().splitlines(), original.read_text().splitlines()
-    diff = [i for i, (a, b) in enumerate(zip(now, orig)) if a != b and "# pragma: no mutate" not in a]
-    if not diff and len(now) == len(orig):
+    if len(now) != len(orig):  # not a one-line mutant: the original back as it is
+        copy.write_text(original.read_text())
         return None
-    i = diff[0] if diff else min(len(now), len(orig)) - 1
-    lines = [a if "# pragma: no mutate" in a else b for a, b in zip(now, orig)] if len(now) == len(orig) else orig
-    lines[i] = orig[i] + "  # pragma: no mutate"
+    diff = [i for i, (a, b) in enumerate(zip(now, orig)) if a != b and "# pragma: no mutate" not in a]
+    if not diff:
+        return None
+    lines = [a if "# pragma: no mutate" in a else b for a, b in zip(now, orig)]  # earlier marks kept
+    lines[diff[0]] = orig[diff[0]] + "  # pragma: no mutate"
     copy.write_text("\n".join(lines) + "\n")
-    return i + 1
+    return diff[0] + 1
 
 
 def survivors(results: str) -> list[int]:
