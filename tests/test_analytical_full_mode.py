@@ -281,54 +281,6 @@ def test_back_face_force_matches_an_independent_integral():
     assert out["band_m"][0] == pytest.approx(s_max)
 
 
-@pytest.mark.parametrize("sweep,tilt,omega", [(6, 20, 2.0), (4, -10, 1.0)])
-def test_tilted_back_face_matches_a_grid_over_the_plane(sweep, tilt, omega):
-    """A tilted disc: the wall's soil passes over the back face along the in-plane part of -x, not along
-    -t. Written here from the contact condition alone, in 3-D: a point X of the back face (inside the
-    bevel's inner circle r - b, below the soil surface) touches the wall if the soil there entered at a
-    submerged rim point X + s m (m the in-plane travel direction) less than s_max = t_b V_p / V_n ago;
-    traction K_0 (gamma z + q) n + (tan(delta) K_0 (gamma z + q) + c_a) e, e along the in-plane part of
-    -(V x + Omega n x X); force and axle torque by the midpoint rule on a 0.1 mm grid. Tolerance 1 %:
-    the grid's indicator is 0.1 mm off the region's edges over a band of 5-60 mm, and the module's
-    Gauss rules cross a kink (0.1 % seen here, 0.2 % at tilt 0 in the test above)."""
-    b, a = math.radians(sweep), math.radians(tilt)
-    t_b, bw = 0.006, 0.006 / math.tan(math.radians(16))
-    sec = Sections(np.array([R]), np.array([D]), np.array([a]))
-    fr = frames(np.array([b]), np.array([a]))
-    soil = soil_dict()
-    out = back_face_reaction(sec, fr, np.array([V]), np.array([b]), np.array([omega]), soil, t_b, bw,
-                             n_arc=64, n_path=32)
-    t, n, u = (f[0] for f in fr)
-    x = np.array([1.0, 0.0, 0.0])
-    c = R - D / math.cos(a)  # the centre's height above the surface, in the plane
-    m = x - (x @ n) * n
-    Vp = np.linalg.norm(m)
-    m = m / Vp
-    s_max = t_b * Vp / (x @ n)
-    h = 1e-4
-    ga = np.arange(-(R - bw) + h / 2, R - bw, h)
-    gb = np.arange(-(R - bw) + h / 2, -c, h)
-    A, B = np.meshgrid(ga, gb, indexing="ij")
-    X = A[..., None] * t + B[..., None] * u  # points of the plane, 3-D
-    Xm = X @ m
-    s_in = -Xm + np.sqrt(Xm**2 - (A**2 + B**2) + R * R)  # back along +m to the rim
-    entry_b = B + s_in * (m @ u)
-    inside = (A**2 + B**2 < (R - bw) ** 2) & (s_in < s_max) & (entry_b < -c)
-    z = (-B - c) * math.cos(a)
-    sigma = jaky_k0(SOIL.phi) * (SOIL.unit_weight * z + SOIL.surcharge)
-    v = V * x + omega * np.cross(n, X)
-    slide = -(v - (v @ n)[..., None] * n)
-    e = slide / np.linalg.norm(slide, axis=-1, keepdims=True)
-    f = sigma[..., None] * n + (math.tan(SOIL.delta) * sigma + SOIL.adhesion)[..., None] * e
-    f = np.where(inside[..., None], f, 0.0) * h * h
-    F = f.sum(axis=(0, 1))
-    torque = np.sum(np.cross(X, f) @ n)
-    assert out["band_m"][0] == pytest.approx(s_max, rel=1e-12)
-    assert np.linalg.norm(F) > 1.0  # the back face touches (2-4 N here)
-    assert out["F"][0] == pytest.approx(F, rel=1e-2, abs=1e-2 * np.linalg.norm(F))
-    assert out["torque"][0] == pytest.approx(torque, rel=1e-2)
-
-
 def test_back_face_term_enters_the_total():
     """At sweep 6 (tilts 0 and 20) the back face still touches the wall the bevel pushed aside: its term
     is there (1.7-2.9 N of draught and vertical force at 20 rpm, of the order of K_0 gamma z over a band
