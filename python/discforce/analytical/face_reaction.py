@@ -33,11 +33,14 @@ N_DEPTH = 6  # Gauss points over an element's depth
 
 
 def _unit(vt, vu):
-    n2 = vt * vt + vu * vu
-    pos = n2 > 0
-    inv = np.where(pos, 1.0 / np.sqrt(np.where(pos, n2, 1.0)), 0.0)
-    # no slip at all: the soil rides up with the face (the wide blade's direction)
-    return vt * inv, np.where(pos, vu * inv, 1.0)
+    norm = np.sqrt(vt * vt + vu * vu)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / norm
+    et, eu = vt * inv, vu * inv
+    still = norm == 0
+    if still.any():  # no slip at all: the soil rides up with the face (the wide blade's direction)
+        et, eu = np.where(still, 0.0, et), np.where(still, 1.0, eu)
+    return et, eu
 
 
 def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed, sweep, omega, exact=True,
