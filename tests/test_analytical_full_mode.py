@@ -320,6 +320,15 @@ def test_mean_heap_over_zone_is_the_mean(H0, f):
     assert mean_heap_over_zone(H0, f, math.radians(29)) == pytest.approx(ref, rel=1e-10, abs=1e-15)
 
 
+def spill_bound_surcharge(l, m, phi_r=math.radians(29), gamma=SOIL.unit_weight):
+    """q(l) of the heap at sweep 90 deg written out: it stands at the repose slopes from the chord's ends,
+    H_0 = (L/2 - |l|) tan(phi_r), and q = gamma * its mean height over the failure zone f = m d_i (quad)."""
+    L = 2 * math.sqrt(R * R - (R - D) ** 2)
+    tr = math.tan(phi_r)
+    H0, f = (L / 2 - abs(l)) * tr, m * (math.sqrt(R * R - l * l) - (R - D))
+    return gamma * quad(lambda e: max(H0 - e * tr, 0.0), 0, f, points=[min(H0 / tr, f)])[0] / f
+
+
 def test_heap_surcharge_at_sweep_90_is_the_spill_bound_heap():
     """Sweep 90 deg: no transport along the face, so the heap stands at the repose slopes from the chord's
     ends, H_0 = (L/2 - |l|) tan(phi_r); q = gamma * mean height over the failure zone f = m d_i."""
@@ -331,12 +340,8 @@ def test_heap_surcharge_at_sweep_90_is_the_spill_bound_heap():
     phi_r, m, gam = math.radians(29), 3.0, SOIL.unit_weight
     q = heap_surcharge(sec, l, np.array([L / 2]), np.array([math.pi / 2]), np.array([gam]), np.array([phi_r]),
                        np.array([m]))[0]
-    tr = math.tan(phi_r)
     for qi, li in zip(q, l[0]):
-        H0 = (L / 2 - abs(li)) * tr
-        f = m * (math.sqrt(R * R - li * li) - (R - D))
-        ref = gam * quad(lambda e: max(H0 - e * tr, 0.0), 0, f, points=[H0 / tr])[0] / f
-        assert qi == pytest.approx(ref, rel=1e-9)
+        assert qi == pytest.approx(spill_bound_surcharge(li, m, phi_r, gam), rel=1e-9)
 
 
 def test_heap_adds_draught_most_at_sweep_90():
@@ -351,23 +356,15 @@ def test_heap_adds_draught_most_at_sweep_90():
 def test_heap_enters_the_face_force_as_q_N_q():
     """Sweep 90 deg, no spin, the face alone: the heap adds dP = N_q * integral of q(l) d_i(l) dl over the
     whole chord (eq. 3's surcharge term) along the wide blade's direction, so dD = dP cos(delta) and
-    dV = dP sin(delta); q(l) from the spill-bound heap written out here (H_0 = (L/2 - |l|) tan(phi_r),
-    mean over f = m d_i by quad). Tolerance: the two quadratures agree to 1e-15 here; 1e-9 is room."""
+    dV = dP sin(delta); q(l) from the heap written out in spill_bound_surcharge. Tolerance: the two
+    quadratures agree to 1e-15 here; 1e-9 is room."""
     op = Operation(sweep=90, tilt=0, rpm=0)
     on = predict(op, SOIL, None, ONLY_FACE.replace(heap=True))
     off = predict(op, SOIL, None, ONLY_FACE)
     m, N_q = on.factors["m"], on.factors["N_q"]
-    L = 2 * math.sqrt(R * R - (R - D) ** 2)
-    tr = math.tan(SOIL.repose_angle)
-
-    def depth(l):
-        return math.sqrt(R * R - l * l) - (R - D)
-
-    def q(l):
-        H0, f = (L / 2 - abs(l)) * tr, m * depth(l)
-        return SOIL.unit_weight * quad(lambda e: max(H0 - e * tr, 0.0), 0, f, points=[min(H0 / tr, f)])[0] / f
-
-    dP = N_q * quad(lambda l: q(l) * depth(l), -L / 2, L / 2, points=[0.0], limit=200)[0]
+    half = math.sqrt(R * R - (R - D) ** 2)
+    dP = N_q * quad(lambda l: spill_bound_surcharge(l, m, SOIL.repose_angle) * (math.sqrt(R * R - l * l) - (R - D)),
+                    -half, half, points=[0.0], limit=200)[0]
     assert dP > 10.0  # the heap is there (about 33 N)
     assert on.draught_N - off.draught_N == pytest.approx(dP * math.cos(SOIL.delta), rel=1e-9)
     assert on.vertical_N - off.vertical_N == pytest.approx(dP * math.sin(SOIL.delta), rel=1e-9)

@@ -100,14 +100,14 @@ def stated_effects(rows: list[dict]) -> list[dict]:
     sweeps = facts["setup"]["sweeps_deg"]
     # section 3 states the trends over sweep without a tilt: each tilt is checked on its own
     for tr in facts["trend"]:
+        pick = max if tr["kind"] == "max_at" else min
+        kind = tr["kind"].replace("_", " ")
         for tilt in facts["setup"]["tilts_deg"]:
             series = [_value(rows, s, tilt, tr["component"]) for s in sweeps]
-            pick = max if tr["kind"] == "max_at" else min
             at = sweeps[series.index(pick(series))]
             out.append({
-                "effect": f"{tr['text']} (tilt {tilt:g})",
-                "stated": f"{tr['kind'].replace('_', ' ')} {tr['sweep_deg']:g} deg",
-                "model": f"{tr['kind'].replace('_', ' ')} {at:g} deg", "stated_value": tr["sweep_deg"],
+                "effect": f"{tr['text']} (tilt {tilt:g})", "stated": f"{kind} {tr['sweep_deg']:g} deg",
+                "model": f"{kind} {at:g} deg", "stated_value": tr["sweep_deg"],
                 "model_value": at, "verdict": "agrees" if at == tr["sweep_deg"] else "disagrees",
                 "reason": f"extreme among the paper's four sweeps at tilt {tilt:g}",
                 "agrees": bool(at == tr["sweep_deg"]), "source": tr["source"],
