@@ -139,6 +139,28 @@ def test_full_mode_spin_over_arrays_equals_one_setting_at_a_time():
         assert p.rpm[i] == pytest.approx(q.rpm[0], rel=1e-12), i
 
 
+def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch):
+    """Full mode goes through the settings in blocks (full_model.BLOCK, for the CPU's cache): blocks
+    of 5 over 16 settings, free and given rpm mixed, must give every number of one pass, bit for bit
+    (each setting's quadrature is its own), and the free spins where they were asked for."""
+    from discforce.analytical import full_model
+
+    sw, ti, de, sp = settings(n=16, seed=5)
+    rpm = np.where(np.arange(16) % 3 == 0, np.nan, np.linspace(12.0, 30.0, 16))
+    full = Options(mode="full")
+    one = predict_many(sw, ti, de, sp, rpm=rpm, soil=SOIL, options=full)
+    monkeypatch.setattr(full_model, "BLOCK", 5)
+    blocks = predict_many(sw, ti, de, sp, rpm=rpm, soil=SOIL, options=full)
+    for k in ("draught_N", "vertical_N", "side_N", "rpm", "torque_Nm", "P_N", "b_z_m", "a_x_m", "active_length_m"):
+        np.testing.assert_array_equal(getattr(blocks, k), getattr(one, k), err_msg=k)
+    for k in one.terms:
+        np.testing.assert_array_equal(blocks.terms[k], one.terms[k], err_msg=k)
+    given = np.isfinite(rpm)
+    np.testing.assert_allclose(blocks.rpm[given], rpm[given], rtol=1e-12)
+    assert np.all(blocks.rpm[~given] > 0)
+    assert all("torque balance" in s for s in np.array(blocks.rpm_source)[~given])
+
+
 @pytest.mark.parametrize("sweep,tilt", [(6, 0), (26, 20), (45, -10), (70, 35)])
 def test_full_mode_spin_is_brents_root_of_the_torque_balance(sweep, tilt):
     """An independent solve: scipy's brentq on torque(Omega) - M_bearing(Omega), each evaluated by

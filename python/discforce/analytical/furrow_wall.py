@@ -95,7 +95,8 @@ def back_face_contact(sec, sweep, soil, t_b, bevel_width, n_arc=N_ARC, n_path=N_
     wgt = wpsi[..., None] * rr[..., None] * me[..., None] * ws
     g = {k: np.asarray(v, float)[:, None, None] for k, v in soil.items()}
     sigma = jaky_k0(g["phi"]) * (g["gamma"] * z + g["q"])
-    return {"wgt": wgt, "sigma": sigma, "tang": sigma * np.tan(g["delta"]) + g["c_a"], "Xt": Xt, "Xu": Xu,
+    tang = sigma * np.tan(g["delta"]) + g["c_a"]
+    return {"wgt": wgt, "Fn": np.sum(wgt * sigma, axis=(1, 2)), "wt": wgt * tang, "Xt": Xt, "Xu": Xu,
             "band_m": s_max}
 
 
@@ -106,7 +107,7 @@ def back_face_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     S = t.shape[0]
     if contact is None:
         return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
-    wgt, sigma, tang, Xt, Xu = (contact[k] for k in ("wgt", "sigma", "tang", "Xt", "Xu"))
+    wgt, wt, Xt, Xu = (contact[k] for k in ("wgt", "wt", "Xt", "Xu"))  # wt: area weight x friction strength
     # the wall at rest slides over the disc at -(V x + Omega n x X), in-plane: with n x X = Xt (-u) + Xu t
     V, be, om = (np.asarray(x, float)[:, None, None] for x in (speed, sweep, omega))
     tl = np.asarray(tilt, float)[:, None, None]
@@ -115,9 +116,9 @@ def back_face_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     norm = np.hypot(vt, vu)
     safe = np.where(norm > 0, norm, 1.0)
     et, eu = vt / safe, vu / safe
-    Fn = np.sum(wgt * sigma, axis=(1, 2))
-    Ft = np.sum(wgt * tang * et, axis=(1, 2))
-    Fu = np.sum(wgt * tang * eu, axis=(1, 2))
-    torque = np.sum(wgt * tang * (Xu * et - Xt * eu), axis=(1, 2))
+    Fn = contact["Fn"]
+    Ft = np.sum(wt * et, axis=(1, 2))
+    Fu = np.sum(wt * eu, axis=(1, 2))
+    torque = np.sum(wt * (Xu * et - Xt * eu), axis=(1, 2))
     F = Fn[:, None] * n + Ft[:, None] * t + Fu[:, None] * u
     return {"F": F, "torque": torque, "area": np.sum(wgt, axis=(1, 2)), "band_m": contact["band_m"]}

@@ -300,11 +300,7 @@ def predict_many(sweep_deg, tilt_deg=0.0, depth=0.067, speed=2.0 / 3.6, rpm=None
 
     if options.mode == "full":
         s = full_model.setup(sweep, tilt, depth, speed, r, soil_a, fac, options, rule, disc)
-        need = ~np.isfinite(omega)
-        if need.any():
-            sub = full_model.subset(s, need)
-            omega[need] = full_model.solve_spin(sub)
-        out = full_model.evaluate(s, omega)
+        out, omega = full_model.solve(s, omega)
         terms = {k: v["F"] for k, v in out["terms"].items()}
     else:
         if options.scrubbing:
