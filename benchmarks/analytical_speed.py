@@ -7,7 +7,9 @@ Prints:
 * the vectorised prediction over arrays of settings (``predict_many``): settings per second in paper
   mode and in full mode at given rpm (``vectorised_settings_per_s``, ``vectorised_full_settings_per_s``),
   and with the rpm from the torque balance (``vectorised_paper_free_rpm_settings_per_s``,
-  ``vectorised_full_free_rpm_settings_per_s``); the settings are
+  ``vectorised_full_free_rpm_settings_per_s``; the latter also as the first call of a fresh process,
+  ``..._fresh_process_settings_per_s``, as a study's first block meets it: the memory allocator not yet
+  grown by earlier big arrays, so the work arrays cost page faults); the settings are
   random sweeps (1-90 deg), tilts (-20-40 deg), depths (40-90 mm) and speeds (1-3 m/s), so the curved
   factors are interpolated over the tilts (the table's build is timed apart);
 * ``discforce paper`` from a cold start: a fresh process, median of ``--runs``, with the curved-factor
@@ -64,6 +66,32 @@ def _paper_wall(runs: int, cache_dir: str | None) -> tuple[float, float]:
     return statistics.median(walls), statistics.median(cpus)
 
 
+_FRESH = """
+import sys, time
+import numpy as np
+from discforce.analytical import Options, predict_many
+from discforce.analytical.factor_table import factor_arrays
+from discforce.analytical.presets import soil_preset
+n, m = int(sys.argv[1]), int(sys.argv[2])
+rng = np.random.default_rng(0)
+sweep, tilt = rng.uniform(1, 90, n)[:m], rng.uniform(-20, 40, n)[:m]
+depth, speed = rng.uniform(0.04, 0.09, n)[:m], rng.uniform(1.0, 3.0, n)[:m]
+soil = soil_preset("sandy-loam-ttt")
+factor_arrays(np.full(m, soil.phi), np.full(m, soil.delta), np.radians(90 - tilt))  # the table, timed apart
+t0 = time.perf_counter()
+predict_many(sweep, tilt, depth, speed, predict_rotation=True, soil=soil, options=Options(mode="full"))
+print(m / (time.perf_counter() - t0))
+"""
+
+
+def _fresh_full_free(n: int, m: int, runs: int) -> float:
+    """Median settings/s of full mode with the rpm from the torque balance, the first call of a fresh process
+    (the same m settings as in this process)."""
+    rates = [float(subprocess.run([sys.executable, "-c", _FRESH, str(n), str(m)], check=True, capture_output=True,
+                                  text=True).stdout) for _ in range(runs)]
+    return statistics.median(rates)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", action="store_true")
@@ -114,6 +142,8 @@ def main() -> None:
     res_free, _ = _rate(lambda: predict_many(sweep[:m], tilt[:m], depth[:m], speed[:m], predict_rotation=True,
                                              soil=soil, options=full), m, repeat=2)
 
+    res_fresh = _fresh_full_free(n, m, args.runs)
+
     with tempfile.TemporaryDirectory() as cache:
         subprocess.run([sys.executable, "-m", "discforce.cli", "paper", "--out", os.path.join(cache, "warm")],
                        check=True, capture_output=True, env=os.environ | {"DISCFORCE_CACHE_DIR": cache,
@@ -131,6 +161,7 @@ def main() -> None:
         "vectorised_full_free_rpm_settings_per_s": res_free,
         "vectorised_paper_free_rpm_settings_per_s": res_pfree,
         "vectorised_full_free_rpm_settings": m,
+        "vectorised_full_free_rpm_fresh_process_settings_per_s": res_fresh,
         "factor_table_build_s": table_s,
         "paper_cold_start_s": warm, "paper_cold_start_cpu_s": warm_cpu,
         "paper_cold_start_no_cache_s": cold, "paper_cold_start_no_cache_cpu_s": cold_cpu,
@@ -147,7 +178,8 @@ def main() -> None:
     print(f"vectorised, full mode, given rpm      : {res_full:,.0f} settings/s")
     print(f"vectorised, paper mode, free rpm      : {res_pfree:,.0f} settings/s over {n} (torque balance; "
           f"target >= 10,000)")
-    print(f"vectorised, full mode, free rpm       : {res_free:,.0f} settings/s over {m} (torque balance)")
+    print(f"vectorised, full mode, free rpm       : {res_free:,.0f} settings/s over {m} (torque balance); "
+          f"{res_fresh:,.0f} as a fresh process's first call")
     print(f"factor table over the tilts (once)    : {table_s:.2f} s")
     print(f"discforce paper, cold start           : {warm:.2f} s wall, {warm_cpu:.2f} s CPU with the factor cache "
           f"filled (target < 2 s); {cold:.2f} s wall, {cold_cpu:.2f} s CPU with an empty one")

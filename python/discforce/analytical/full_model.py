@@ -144,10 +144,14 @@ def solve_spin(s: FullSetup, rtol: float = 1e-9) -> np.ndarray:
 def solve(s: FullSetup, omega, block: int | None = None) -> tuple[dict, np.ndarray]:
     """:func:`evaluate` at spin ``omega`` (S,), where it is NaN at the free spin (:func:`solve_spin`).
 
-    Returns (out, omega with the free spins filled in). The settings go through in blocks of ``block``:
-    each setting's numbers are its own (every sum is over its own quadrature), so the block size
-    changes only the speed (default :data:`BLOCK`); at 4,000 settings blocks of 512 run about 1.8 times faster than one pass,
-    whose work arrays (4,000 x 32 x 6 doubles each) do not fit in the cache."""
+    Returns (out, omega with the free spins filled in). The settings go through in blocks of ``block``
+    (default :data:`BLOCK`): each setting's numbers are its own (every sum is over its own quadrature),
+    so the block size changes only the speed. Measured (benchmarks/analytical_speed.py's settings, free
+    rpm, 2 cores), as a fresh process's first call: 2,000 settings 1.2-1.6 times faster in blocks of 512
+    than in one pass, 8,000 settings 1.4-1.6 times, since one pass's work arrays (S x 32 x 6 doubles
+    each) neither fit in the cache nor reuse memory the allocator has mapped already; in a process that
+    has run big arrays before (the benchmark's own figure), the same within the scatter. Blocks of 256
+    were quicker still in a fresh process (1.4x over 512 at 2,000) but 15-20 % slower after big arrays."""
     block = block or BLOCK
     omega = np.array(omega, float) + 0 * s.sweep
     S = len(s.sweep)
