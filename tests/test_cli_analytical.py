@@ -94,3 +94,34 @@ def test_paper_writes_its_outputs(tmp_path, capsys):
     assert by[(26.0, 20.0)]["rpm"] == pytest.approx(19.38)
     assert by[(90.0, 0.0)]["side_N"] == pytest.approx(0.0, abs=1e-6)
     assert "Table 4" in (tmp_path / "report.html").read_text()
+
+
+def test_force_text_shows_round_off_as_zero():
+    """A force under 1e-9 N is round-off (forces here are 1-10,000 N): shown as 0, never "-0"; a real
+    force keeps its sign and digits. Lengths under 1e-12 m likewise; a value without a unit as it is."""
+    from discforce.io.text import force_text, number_text
+
+    assert force_text(-1.808e-14) == "0"
+    assert force_text(-1.808e-14, ".4g") == "0"
+    assert force_text(-0.0) == "0"
+    assert force_text(-0.4) == "0"  # rounds to zero: no sign on it
+    assert force_text(-0.6) == "-1"
+    assert force_text(-2e-9, ".3g") == "-2e-09"  # above the round-off bound: as computed
+    assert force_text(637.49) == "637"
+    assert force_text(float("nan")) == "nan"
+    assert number_text(5.593e-19, ".4g", "m") == "0"
+    assert number_text(2.1e-3, ".4g", "m") == "0.0021"
+    assert number_text(5.593e-19, ".4g") == "5.593e-19"
+
+
+def test_predict_at_sweep_90_shows_no_round_off(capsys):
+    """At sweep 90 deg the side force is zero by symmetry; the trigonometry leaves about 1e-14 N, which
+    the table must show as 0 (the JSON keeps the number as computed)."""
+    code, out, _ = run(["predict", "--sweep", "90", "--tilt", "20", "--mode", "full"], capsys)
+    assert code == 0
+    for key in ("side_N", "a_x_m", "delta_x_deg"):  # zero by symmetry
+        line = next(line for line in out.splitlines() if key in line)
+        assert line.split()[-2] == "0", line
+    assert "-0" not in out
+    code, out, _ = run(["predict", "--sweep", "90", "--tilt", "20", "--mode", "full", "--json"], capsys)
+    assert abs(json.loads(out)["side_N"]) < 1e-9

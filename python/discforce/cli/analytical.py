@@ -11,6 +11,7 @@ import typer
 
 from discforce.cli._common import Commands, echo_json, print_pairs
 from discforce.errors import ConfigError
+from discforce.io.text import force_text, number_text
 
 
 commands = Commands()
@@ -127,8 +128,9 @@ def predict(
         return
     print_pairs(f"sweep {op.sweep_deg:g} deg, tilt {op.tilt_deg:g} deg, depth {op.depth * 1000:g} mm, "
                  f"{op.speed * 3.6:g} km/h ({opts.factors} factors, {opts.mode} mode)",
-                 [(k, f"{d[k]:.4g}") for k in keys] + [("rpm source", p.rpm_source), ("active part", p.active_rule)]
-                 + [(f"{term}: D, V, S (N)", ", ".join(f"{v:.0f}" for v in f.values())) for term, f in p.terms.items()]
+                 [(k, number_text(d[k], ".4g", k.rsplit("_", 1)[-1])) for k in keys]
+                 + [("rpm source", p.rpm_source), ("active part", p.active_rule)]
+                 + [(f"{term}: D, V, S (N)", ", ".join(force_text(v) for v in f.values())) for term, f in p.terms.items()]
                  + [(f"{k} median [5 %, 95 %]", f"{v['median']:.4g} [{v['p5']:.4g}, {v['p95']:.4g}]")
                     for k, v in (bands or {}).items()])
     by_source: dict[str, list[str]] = {}

@@ -58,13 +58,15 @@ def paper(
     from rich.console import Console
     from rich.table import Table
 
+    from discforce.io.text import force_text
+
     con = Console()
     t = Table(title="Analytical model at the paper's settings (Table 4 rpm)")
     for c in ("sweep", "tilt", "rpm", "draught N", "vertical N", "side N"):
         t.add_column(c, justify="right")
     for r in summary["rows"]:
-        t.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}", f"{r['rpm']:.2f}", f"{r['draught_N']:.0f}",
-                  f"{r['vertical_N']:.0f}", f"{r['side_N']:.0f}")
+        t.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}", f"{r['rpm']:.2f}",
+                  *(force_text(r[k]) for k in ("draught_N", "vertical_N", "side_N")))
     con.print(t)
     e = Table(title=f"The paper's stated effects (section 3, Table 4) beside the model ({mode} mode)")
     for c in ("effect", "stated", "model", "verdict", "why"):
@@ -78,7 +80,8 @@ def paper(
             bt.add_column(c, justify="right")
         for r in summary["bands"]["settings"]:
             bt.add_row(f"{r['sweep_deg']:g}", f"{r['tilt_deg']:g}",
-                       *(f"{r[k][1]:.0f} [{r[k][0]:.0f}, {r[k][2]:.0f}]" for k in ("draught_N", "vertical_N", "side_N")))
+                       *(f"{force_text(r[k][1])} [{force_text(r[k][0])}, {force_text(r[k][2])}]"
+                         for k in ("draught_N", "vertical_N", "side_N")))
         con.print(bt)
     rt = Table(title="Free-rotation rpm predicted by torque balance beside Table 4")
     for c in ("sweep", "tilt", "Table 4 rpm", "predicted rpm", "difference %"):

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from discforce.io.text import force_text
 from discforce.validate.facts import ModelTable, model_table, paper_operation_kwargs, paper_settings
 
 __all__ = ["SourceColumn", "analytical_column", "dem_column", "columns_html", "columns_json", "cell_text"]
@@ -177,7 +178,7 @@ def cell_text(row: dict[str, float] | None) -> str:
     """'draught / vertical / side' in N, or a dash where the column has no value."""
     if row is None or "error" in row:
         return "–"
-    return " / ".join("–" if not math.isfinite(row.get(k, math.nan)) else f"{row[k]:.0f}" for k in FORCES)
+    return " / ".join("–" if not math.isfinite(row.get(k, math.nan)) else force_text(row[k]) for k in FORCES)
 
 
 def columns_json(columns: list[SourceColumn]) -> dict[str, Any]:
