@@ -80,7 +80,8 @@ def _png(fig, tight: bool = True) -> bytes:
     """The figure as PNG bytes; ``tight=False`` for a figure laid out with fixed margins (a tight
     bounding box draws the figure once more to measure it: cold-start time of ``discforce paper``)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight" if tight else None)
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight" if tight else None,
+                pil_kwargs={"compress_level": 1})  # as paper_report.plot_forces: quicker, a fifth larger
     plt.close(fig)
     return buf.getvalue()
 
