@@ -11,7 +11,7 @@ force that is zero by symmetry) and is written as 0.
 import pytest
 
 from discforce.analytical import Options
-from discforce.analytical.paper_report import run_settings, stated_effects
+from discforce.analytical.paper_report import rpm_trend, run_settings, stated_effects
 
 # sweep, tilt, rpm, D, V, S, free rpm, D_free, V_free, S_free   (commit a2642c1)
 CURVED = [
@@ -98,3 +98,21 @@ def test_stated_effects_verdicts_of_paper_mode(curved_rows):
     assert side90["verdict"] == "not comparable"
     assert side90["agrees"] is False
     assert "noise floor" in side90["reason"]
+
+
+def test_rpm_trend_says_why_it_disagrees(curved_rows):
+    """Table 4's rpm at sweep 6 falls from 24.22 to 21.98 with tilt (-9.2 %); a model's fall within 5
+    percentage points agrees, and a disagreement says whether the model rises or falls too far."""
+    def verdict(rpm0, rpm20):
+        rows = [{"sweep_deg": 6.0, "tilt_deg": t, "predicted_rpm": r} for t, r in ((0.0, rpm0), (20.0, rpm20))]
+        (e,) = rpm_trend(rows)
+        assert e["stated_value"] == pytest.approx(100 * (21.98 - 24.22) / 24.22)
+        return e["verdict"], e["reason"]
+
+    assert verdict(24.0, 22.0) == ("agrees", "falls, within 5 percentage points of Table 4's change")
+    assert verdict(24.0, 24.5) == ("disagrees", "rises (or stays) where Table 4's falls")
+    v, why = verdict(24.0, 20.0)  # -16.7 %: 7.4 pp too far
+    assert v == "disagrees" and why.startswith("falls, but -7.4 percentage points")
+    # the paper mode's free rpm rises with tilt at every sweep (the issue's finding)
+    for e in rpm_trend(curved_rows):
+        assert (e["verdict"], e["reason"]) == ("disagrees", "rises (or stays) where Table 4's falls"), e["effect"]

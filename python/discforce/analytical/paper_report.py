@@ -134,11 +134,17 @@ def rpm_trend(rows: list[dict]) -> list[dict]:
         m0, m20 = table4_rpm(sweep, 0.0), table4_rpm(sweep, 20.0)
         stated = 100.0 * (m20 - m0) / m0
         model = 100.0 * (r20["predicted_rpm"] - r0["predicted_rpm"]) / r0["predicted_rpm"]
+        agrees = model < 0 and abs(model - stated) <= RPM_AGREE_PP
+        if agrees:
+            reason = f"falls, within {RPM_AGREE_PP:g} percentage points of Table 4's change"
+        elif model >= 0:
+            reason = "rises (or stays) where Table 4's falls"
+        else:
+            reason = (f"falls, but {model - stated:+.1f} percentage points from Table 4's change (agreement: "
+                      f"within {RPM_AGREE_PP:g})")
         out.append({"effect": f"tilt 0->20 deg changes the free rpm at sweep {sweep:g} deg", "stated": f"{stated:+.1f} %",
                     "model": f"{model:+.1f} %", "stated_value": stated, "model_value": model,
-                    "verdict": "agrees" if model < 0 and abs(model - stated) <= RPM_AGREE_PP else "disagrees",
-                    "reason": f"falls, within {RPM_AGREE_PP:g} percentage points of Table 4's change",
-                    "source": "Table 4"})
+                    "verdict": "agrees" if agrees else "disagrees", "reason": reason, "source": "Table 4"})
     return out
 
 
