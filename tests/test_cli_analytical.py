@@ -112,6 +112,8 @@ def test_force_text_shows_round_off_as_zero():
     assert number_text(5.593e-19, ".4g", "m") == "0"
     assert number_text(2.1e-3, ".4g", "m") == "0.0021"
     assert number_text(5.593e-19, ".4g") == "5.593e-19"
+    assert number_text(-0.0004, ",.2f") == "0.00" and number_text(-1234.5, ",.0f") == "-1,234"
+    assert number_text(-0.0, ".1e") == "0.0e+00"
 
 
 def test_predict_at_sweep_90_shows_no_round_off(capsys):

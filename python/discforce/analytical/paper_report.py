@@ -214,7 +214,7 @@ def plot_forces(rows: list[dict], path: Path, curve: dict | None = None, bands: 
     fig.suptitle(title or "Forces on the disc against sweep (67 mm, 2 km/h)")
     # fixed margins rather than tight_layout, which renders the figure once more (cold-start time)
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.24, top=0.88, wspace=0.3)
-    # zlib level 1: a fifth of the drawing's time saved, a file a fifth larger (cold-start time)
+    # zlib level 1: a fifth of the drawing's time saved, the file about 7 % larger (cold-start time)
     fig.savefig(path, dpi=110, pil_kwargs={"compress_level": 1})
     plt.close(fig)
 

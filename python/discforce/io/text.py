@@ -19,8 +19,9 @@ def number_text(value: float, spec: str = ".4g", unit: str | None = None) -> str
     if unit in ROUND_OFF and math.isfinite(x) and abs(x) < ROUND_OFF[unit]:
         x = 0.0
     text = format(x, spec)
-    if text.startswith("-") and math.isfinite(x) and float(text) == 0.0:
-        text = text[1:]
+    mantissa = text.lower().split("e")[0]
+    if text.startswith("-") and math.isfinite(x) and not any(ch in "123456789" for ch in mantissa):
+        text = text[1:]  # "-0", "-0.00", "-0e+00": a zero after rounding
     return text
 
 

@@ -81,7 +81,7 @@ def _png(fig, tight: bool = True) -> bytes:
     bounding box draws the figure once more to measure it: cold-start time of ``discforce paper``)."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight" if tight else None,
-                pil_kwargs={"compress_level": 1})  # as paper_report.plot_forces: quicker, a fifth larger
+                pil_kwargs={"compress_level": 1})  # as paper_report.plot_forces: quicker, about 7 % larger
     plt.close(fig)
     return buf.getvalue()
 
