@@ -44,7 +44,7 @@ def _unit(vt, vu):
 
 
 def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed, sweep, omega, exact=True,
-                  shear_K=0.0, n_chord=N_CHORD, n_depth=N_DEPTH):
+                  shear_K=0.0, n_chord=N_CHORD, n_depth=N_DEPTH, report=True):
     """Force (S, 3) and axle torque (S,) of the face reaction over chord positions [l0, l1].
 
     sec: :class:`disc_geometry.Sections`; A1, A5: (S,); uniform(l): A_2 + A_3 + A_4(l) at chord nodes
@@ -52,7 +52,8 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
     slip (True) or along the slip at the centroid B for the whole face (False). shear_K: the shear
     deformation modulus K of :mod:`shear_mobilisation` (m); 0: friction at full strength everywhere.
 
-    Returns a dict: F, torque, P (the paper's resultant magnitude), b_z, a_x, area (in-plane).
+    Returns a dict: F, torque, P (the paper's resultant magnitude), b_z, a_x, area (in-plane); with
+    ``report=False`` (the torque balance's iterations) b_z, a_x and area are None where ``exact``.
     """
     t, n, u = frame
     l, wl = split_nodes(l0, l1, n_chord)  # (S, Nl)
@@ -71,10 +72,12 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
     ll = l[..., None]
     wp = wgt * p
     P = np.sum(wp, axis=(1, 2))
-    safeP = np.where(P > 0, P, 1.0)
-    b_z = np.sum(wp * z, axis=(1, 2)) / safeP
-    a_x = np.sum(np.sum(wp, axis=2) * l, axis=1) / safeP
-    area = np.sum(wgt / ct, axis=(1, 2))
+    b_z = a_x = area = None
+    if report or not exact:  # the point of action B: reported, and the one direction where not exact
+        safeP = np.where(P > 0, P, 1.0)
+        b_z = np.sum(wp * z, axis=(1, 2)) / safeP
+        a_x = np.sum(np.sum(wp, axis=2) * l, axis=1) / safeP
+        area = np.sum(wgt / ct, axis=(1, 2))
     kk, V, b, om = (np.asarray(x, float)[:, None, None] for x in (k, speed, sweep, omega))
     if exact:
         vt, vu = slip(kk, V, b, om, ll, y)

@@ -83,8 +83,10 @@ def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> 
                      edge, back)
 
 
-def evaluate(s: FullSetup, omega) -> dict:
-    """Forces (S, 3) by term and in all, and the soil's torque about the axle (S,), at spin omega (S,)."""
+def evaluate(s: FullSetup, omega, report: bool = True) -> dict:
+    """Forces (S, 3) by term and in all, and the soil's torque about the axle (S,), at spin omega (S,).
+
+    report=False: without the face's reported-only b_z, a_x and area (None), for the spin's iterations."""
     o = s.options
     omega = np.asarray(omega, float) + 0 * s.sweep
     l0, l1 = active_interval(s.rule, s.sec, s.sweep, s.k, omega, o)
@@ -98,7 +100,7 @@ def evaluate(s: FullSetup, omega) -> dict:
 
     adhesion = s.soil["c_a"] if o.adhesion_force else 0.0 * s.soil["c_a"]
     face = face_reaction(s.sec, l0, l1, s.A1, uniform, s.A5, s.soil["delta"], adhesion, s.frame, s.k,
-                         s.speed, s.sweep, omega, exact=o.exact_slip, shear_K=o.shear_deformation)
+                         s.speed, s.sweep, omega, exact=o.exact_slip, shear_K=o.shear_deformation, report=report)
     terms = {"face": face}
     S = len(s.sweep)
     zero = {"F": np.zeros((S, 3)), "torque": np.zeros(S)}
@@ -126,7 +128,7 @@ def solve_spin(s: FullSetup, rtol: float = 1e-9) -> np.ndarray:
     """
     r = s.sec.radius
     V = s.speed
-    at_rest = evaluate(s, np.zeros_like(V))
+    at_rest = evaluate(s, np.zeros_like(V), report=False)
     T0 = at_rest["torque"]
     M0 = bearing(s, at_rest)
     scale = 1e-9 * np.maximum(np.linalg.norm(at_rest["F"], axis=1), 1.0) * r
@@ -135,7 +137,7 @@ def solve_spin(s: FullSetup, rtol: float = 1e-9) -> np.ndarray:
 
     def g(idx, om):
         sub = s if idx.size == S else subset(s, idx)
-        out = evaluate(sub, om)
+        out = evaluate(sub, om, report=False)
         return out["torque"] - np.sign(om) * bearing(sub, out)
 
     return root_from_zero(g, T0 - sign * M0, sign * 2.0 * V / r, sign != 0, rtol=rtol, widen=20)
