@@ -139,10 +139,12 @@ def test_full_mode_spin_over_arrays_equals_one_setting_at_a_time():
         assert p.rpm[i] == pytest.approx(q.rpm[0], rel=1e-12), i
 
 
-def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch):
-    """Full mode goes through the settings in blocks (full_model.BLOCK, for the CPU's cache): blocks
-    of 5 over 16 settings, free and given rpm mixed, must give every number of one pass, bit for bit
-    (each setting's quadrature is its own), and the free spins where they were asked for."""
+@pytest.mark.parametrize("threads", ["1", "3"])
+def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch, threads):
+    """Full mode goes through the settings in blocks (full_model.BLOCK, for the CPU's cache), on
+    $DISCFORCE_THREADS threads: blocks of 5 over 16 settings, free and given rpm mixed, on one thread
+    and on three, must give every number of one pass, bit for bit (each setting's quadrature is its
+    own), and the free spins where they were asked for."""
     from discforce.analytical import full_model
 
     sw, ti, de, sp = settings(n=16, seed=5)
@@ -150,6 +152,7 @@ def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch):
     full = Options(mode="full")
     one = predict_many(sw, ti, de, sp, rpm=rpm, soil=SOIL, options=full)
     monkeypatch.setattr(full_model, "BLOCK", 5)
+    monkeypatch.setenv("DISCFORCE_THREADS", threads)
     blocks = predict_many(sw, ti, de, sp, rpm=rpm, soil=SOIL, options=full)
     for k in ("draught_N", "vertical_N", "side_N", "rpm", "torque_Nm", "P_N", "b_z_m", "a_x_m", "active_length_m"):
         np.testing.assert_array_equal(getattr(blocks, k), getattr(one, k), err_msg=k)

@@ -23,6 +23,7 @@ Reported forces are the soil's reaction on the disc, D = -F.x, V = F.z, S = -F.y
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,7 @@ from discforce.analytical.furrow_wall import back_face_contact, back_face_tracti
 from discforce.analytical.root_bracket import root_from_zero
 from discforce.analytical.slip import wedge_slide
 from discforce.config.schema import G
+from discforce.config.threads import threads_for
 
 TERMS = ("face", "edge", "back_face")
 BLOCK = 512  # settings per pass of :func:`solve`: a block's (S, 32, 6) work arrays stay in the CPU's cache
@@ -147,24 +149,35 @@ def solve(s: FullSetup, omega, block: int | None = None) -> tuple[dict, np.ndarr
     """:func:`evaluate` at spin ``omega`` (S,), where it is NaN at the free spin (:func:`solve_spin`).
 
     Returns (out, omega with the free spins filled in). The settings go through in blocks of ``block``
-    (default :data:`BLOCK`): each setting's numbers are its own (every sum is over its own quadrature),
-    so the block size changes only the speed. Measured (benchmarks/analytical_speed.py's settings, free
-    rpm, 2 cores), as a fresh process's first call: 2,000 settings 1.2-1.6 times faster in blocks of 512
-    than in one pass, 8,000 settings 1.4-1.6 times, since one pass's work arrays (S x 32 x 6 doubles
-    each) neither fit in the cache nor reuse memory the allocator has mapped already; in a process that
-    has run big arrays before (the benchmark's own figure), the same within the scatter. Blocks of 256
-    were quicker still in a fresh process (1.4x over 512 at 2,000) but 15-20 % slower after big arrays."""
+    (default :data:`BLOCK`), on as many threads as :func:`~discforce.config.threads.threads_for` gives
+    ($DISCFORCE_THREADS, else all cores): each setting's numbers are its own (every sum is over its
+    own quadrature), so neither the block size nor the threads change a bit, only the speed.
+    Measured (benchmarks/analytical_speed.py's settings, free rpm, 2 cores), as a fresh process's first
+    call, one thread: 2,000 settings 1.2-1.6 times faster in blocks of 512 than in one pass, 8,000
+    settings 1.4-1.6 times, since one pass's work arrays (S x 32 x 6 doubles each) neither fit in the
+    cache nor reuse memory the allocator has mapped already; in a process that has run big arrays
+    before, the same within the scatter. Blocks of 256 were quicker still in a fresh process (1.4x over
+    512 at 2,000) but 15-20 % slower after big arrays. Two threads: 1.3-1.5 times one (numpy works
+    without the GIL inside its loops; the Python between them is serial)."""
     block = block or BLOCK
     omega = np.array(omega, float) + 0 * s.sweep
     S = len(s.sweep)
-    parts = []
-    for i in range(0, S, block):
+
+    def one(i):  # a block: its own settings and its own slice of omega
         sub = s if S <= block else subset(s, slice(i, i + block))
         om = omega[i:i + block]
         need = ~np.isfinite(om)
         if need.any():
             om[need] = solve_spin(subset(sub, need))
-        parts.append(evaluate(sub, om))
+        return evaluate(sub, om)
+
+    starts = range(0, S, block)
+    workers = min(threads_for(None), len(starts))
+    if workers > 1:  # numpy lets go of the GIL inside its loops over a block's arrays
+        with ThreadPoolExecutor(workers) as pool:
+            parts = list(pool.map(one, starts))
+    else:
+        parts = [one(i) for i in starts]
     return (parts[0] if len(parts) == 1 else _concatenate(parts)), omega
 
 

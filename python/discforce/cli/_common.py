@@ -85,7 +85,7 @@ def threads_option():
 
 def use_threads(threads: int | None) -> None:
     """Apply --threads to every run of this process (through $DISCFORCE_THREADS, read by the runner)."""
-    from discforce.dem.runner import THREADS_ENV
+    from discforce.config.threads import THREADS_ENV
     from discforce.errors import ConfigError
 
     if threads is None:

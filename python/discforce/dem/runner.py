@@ -52,6 +52,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
+from discforce.config.threads import THREADS_ENV, threads_for
 from discforce.dem.engine import BadCheckpointError, Shape, World, engine_version
 from discforce.errors import ConfigError, DiscforceError
 
@@ -101,24 +102,6 @@ def checkpoint_interval(default_s: float) -> float:
     if not s >= 0.0:
         raise ResumeError(f"{CHECKPOINT_ENV} = {value!r}: must be >= 0")
     return s
-
-
-THREADS_ENV = "DISCFORCE_THREADS"  # worker threads for every run of this process (the CLI's --threads)
-
-
-def threads_for(requested: int | None) -> int:
-    """Worker threads: $DISCFORCE_THREADS (set by ``--threads``), else the config's, else all cores.
-    Results do not depend on it (the step is deterministic for any thread count)."""
-    env = os.environ.get(THREADS_ENV, "").strip()
-    if env:
-        try:
-            n = int(env)
-        except ValueError:
-            n = 0
-        if not 1 <= n <= 4096:
-            raise ConfigError(THREADS_ENV, env, "allowed range 1 <= threads <= 4096 (a whole number)")
-        return n
-    return int(requested) if requested else max(1, os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)
