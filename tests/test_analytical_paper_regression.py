@@ -8,10 +8,11 @@ draught, vertical, side (N) at that rpm. The side force at sweep 90 deg was 7e-1
 force that is zero by symmetry) and is written as 0.
 """
 
+import numpy as np
 import pytest
 
 from discforce.analytical import Options
-from discforce.analytical.paper_report import rpm_trend, run_settings, stated_effects
+from discforce.analytical.paper_report import curves, rpm_trend, run_settings, stated_effects
 
 # sweep, tilt, rpm, D, V, S, free rpm, D_free, V_free, S_free   (commit a2642c1)
 CURVED = [
@@ -116,3 +117,28 @@ def test_rpm_trend_says_why_it_disagrees(curved_rows):
     # the paper mode's free rpm rises with tilt at every sweep (the issue's finding)
     for e in rpm_trend(curved_rows):
         assert (e["verdict"], e["reason"]) == ("disagrees", "rises (or stays) where Table 4's falls"), e["effect"]
+
+
+def test_trends_give_the_continuous_curves_extreme(curved_rows):
+    """With the curves, each trend over sweep also says where the continuous curve at Table 4's rpm has
+    its extreme. The curve passes through the paper's settings (its rpm is Table 4's there), so its
+    extreme is at least as extreme as the four sweeps', and the verdict stays the four sweeps'."""
+    curve = curves(Options())
+    with_curve = {e["effect"]: e for e in stated_effects(curved_rows, curve)}
+    plain = {e["effect"]: e for e in stated_effects(curved_rows)}
+    trends = [k for k, e in with_curve.items() if "model_continuous_deg" in e]
+    assert len(trends) == 4
+    for name in trends:
+        e, tilt = with_curve[name], 20.0 if name.endswith("(tilt 20)") else 0.0
+        comp = "side" if name.startswith("side") else "vertical"
+        cv = curve[tilt]
+        for r in curved_rows:
+            if r["tilt_deg"] == tilt:
+                i = int(np.argmin(np.abs(cv["sweep_deg"] - r["sweep_deg"])))
+                assert cv["sweep_deg"][i] == r["sweep_deg"]
+                assert cv[f"{comp}_N"][i] == pytest.approx(r[f"{comp}_N"], rel=1e-9, abs=1e-9)
+        at = float(np.interp(e["model_continuous_deg"], cv["sweep_deg"], cv[f"{comp}_N"]))
+        four = [r[f"{comp}_N"] for r in curved_rows if r["tilt_deg"] == tilt]
+        assert (at >= max(four) - 1e-9) if comp == "side" else (at <= min(four) + 1e-9), name
+        assert (e["model_value"], e["verdict"]) == (plain[name]["model_value"], plain[name]["verdict"])
+        assert f"has it at {e['model_continuous_deg']:.0f} deg" in e["reason"]

@@ -73,8 +73,12 @@ def _value(rows, sweep, tilt, comp):
     raise KeyError((sweep, tilt))
 
 
-def stated_effects(rows: list[dict]) -> list[dict]:
-    """Each stated effect of section 3 with the model's value beside it."""
+def stated_effects(rows: list[dict], curve: dict | None = None) -> list[dict]:
+    """Each stated effect of section 3 with the model's value beside it.
+
+    curve: :func:`curves`' output; the trends over sweep then also give where the continuous curve at
+    Table 4's rpm has its extreme (``model_continuous_deg``, in the reason); the verdict stays on the
+    paper's four sweeps, as section 3 states the trends over them."""
     facts = paper_facts()
     out = []
     for e in facts["tilt_effect"]:
@@ -105,13 +109,21 @@ def stated_effects(rows: list[dict]) -> list[dict]:
         for tilt in facts["setup"]["tilts_deg"]:
             series = [_value(rows, s, tilt, tr["component"]) for s in sweeps]
             at = sweeps[series.index(pick(series))]
-            out.append({
+            row = {
                 "effect": f"{tr['text']} (tilt {tilt:g})", "stated": f"{kind} {tr['sweep_deg']:g} deg",
                 "model": f"{kind} {at:g} deg", "stated_value": tr["sweep_deg"],
                 "model_value": at, "verdict": "agrees" if at == tr["sweep_deg"] else "disagrees",
                 "reason": f"extreme among the paper's four sweeps at tilt {tilt:g}",
                 "agrees": bool(at == tr["sweep_deg"]), "source": tr["source"],
-            })
+            }
+            if curve is not None and tilt in curve:
+                cv = curve[tilt]
+                values = np.asarray(cv[f"{tr['component']}_N"])
+                k = int(np.argmax(values) if tr["kind"] == "max_at" else np.argmin(values))
+                row["model_continuous_deg"] = float(cv["sweep_deg"][k])
+                row["reason"] += (f"; the continuous curve (Table 4 rpm interpolated over sweep) has it at "
+                                  f"{row['model_continuous_deg']:.0f} deg")
+            out.append(row)
     return out
 
 
@@ -262,6 +274,7 @@ def write_report(out: Path, options: Options, soil_name="sandy-loam-ttt", ranges
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = run_settings(options, soil_name)
+    curve = curves(options, soil_name)
     with open(out / "analytical.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
@@ -269,7 +282,7 @@ def write_report(out: Path, options: Options, soil_name="sandy-loam-ttt", ranges
     summary = {
         "source": paper_facts()["source"]["citation"],
         "options": options.model_dump(), "soil": soil_name if isinstance(soil_name, str) else "custom",
-        "rows": rows, "stated_effects": stated_effects(rows), "rpm_comparison": rpm_comparison(rows),
+        "rows": rows, "stated_effects": stated_effects(rows, curve), "rpm_comparison": rpm_comparison(rows),
         "rpm_trend": rpm_trend(rows), "noise_floor_N": NOISE_FLOOR_N,
     }
     if options.mode == "full" and options.factors == "curved":
@@ -288,6 +301,6 @@ def write_report(out: Path, options: Options, soil_name="sandy-loam-ttt", ranges
                                           ("draught_N", "vertical_N", "side_N")} for i in range(len(b))]}
         bands = curve_bands(options, ranges)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    plot_forces(rows, out / "forces_vs_sweep.png", curve=curves(options, soil_name), bands=bands,
+    plot_forces(rows, out / "forces_vs_sweep.png", curve=curve, bands=bands,
                 title=f"Forces on the disc against sweep (67 mm, 2 km/h; {options.mode} mode, {options.factors} factors)")
     return summary
