@@ -581,3 +581,29 @@ def test_scalar_paper_rotation_at_rest_and_with_scrubbing():
     b = predict(Operation(sweep=6, predict_rotation=True), SOIL, None, Options(scrubbing=True))
     assert b.rpm == pytest.approx(a.rpm, rel=0.01) and b.rpm != a.rpm
     assert b.torque_Nm == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("tilt", [0.0, 20.0])
+def test_full_mode_without_the_adhesion_force(tilt):
+    """Options(adhesion_force=False) drops the face's adhesion traction c_a (per unit face area; the
+    N_ca part of the passive force stays). At sweep 90 deg and at rest the slip is u everywhere and the
+    active part the whole chord, so the face's force changes by exactly c_a A u, A the submerged
+    segment's in-plane area; the edge and back face keep theirs. A soil without adhesion gives the same
+    finite forces either way."""
+    from discforce.config.disc import Disc
+
+    full = Options(mode="full")
+    on = predict_many(90.0, tilt, rpm=0.0, soil=SOIL, options=full)
+    off = predict_many(90.0, tilt, rpm=0.0, soil=SOIL, options=full.replace(adhesion_force=False))
+    A = DiscSection(Disc().radius, 0.067, math.radians(tilt)).segment_area()
+    u = frame(math.pi / 2, math.radians(tilt))[2]
+    np.testing.assert_allclose(on.terms["face"][0] - off.terms["face"][0], SOIL.adhesion * A * u, rtol=1e-9,
+                               atol=1e-9)
+    for term in ("edge", "back_face"):
+        np.testing.assert_array_equal(on.terms[term], off.terms[term])
+    dry = Soil(bulk_density=1860, cohesion=9000, adhesion=0.0, phi=35, delta=26.57)
+    a = predict_many(45.0, tilt, predict_rotation=True, soil=dry, options=full)
+    b = predict_many(45.0, tilt, predict_rotation=True, soil=dry, options=full.replace(adhesion_force=False))
+    assert np.isfinite(b.draught_N[0]) and np.isfinite(b.rpm[0])
+    assert (b.draught_N[0], b.vertical_N[0], b.side_N[0], b.rpm[0]) == (a.draught_N[0], a.vertical_N[0],
+                                                                        a.side_N[0], a.rpm[0])
