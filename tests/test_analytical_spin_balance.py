@@ -139,19 +139,19 @@ def test_full_mode_spin_over_arrays_equals_one_setting_at_a_time():
         assert p.rpm[i] == pytest.approx(q.rpm[0], rel=1e-12), i
 
 
-@pytest.mark.parametrize("threads", ["1", "3"])
-def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch, threads):
+@pytest.mark.parametrize("block,threads", [(5, "1"), (5, "3"), (8, "1")])
+def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch, block, threads):
     """Full mode goes through the settings in blocks (full_model.BLOCK, for the CPU's cache), on
-    $DISCFORCE_THREADS threads: blocks of 5 over 16 settings, free and given rpm mixed, on one thread
-    and on three, must give every number of one pass, bit for bit (each setting's quadrature is its
-    own), and the free spins where they were asked for."""
+    $DISCFORCE_THREADS threads: blocks of 5 (four, the last short) and of 8 (two) over 16 settings,
+    free and given rpm mixed, on one thread and on three, must give every number of one pass, bit for
+    bit (each setting's quadrature is its own), and the free spins where they were asked for."""
     from discforce.analytical import full_model
 
     sw, ti, de, sp = settings(n=16, seed=5)
     rpm = np.where(np.arange(16) % 3 == 0, np.nan, np.linspace(12.0, 30.0, 16))
     full = Options(mode="full")
     one = predict_many(sw, ti, de, sp, rpm=rpm, soil=SOIL, options=full)
-    monkeypatch.setattr(full_model, "BLOCK", 5)
+    monkeypatch.setattr(full_model, "BLOCK", block)
     monkeypatch.setenv("DISCFORCE_THREADS", threads)
     blocks = predict_many(sw, ti, de, sp, rpm=rpm, soil=SOIL, options=full)
     for k in ("draught_N", "vertical_N", "side_N", "rpm", "torque_Nm", "P_N", "b_z_m", "a_x_m", "active_length_m"):
