@@ -597,6 +597,7 @@ def test_full_mode_without_the_adhesion_force(tilt):
     off = predict_many(90.0, tilt, rpm=0.0, soil=SOIL, options=full.replace(adhesion_force=False))
     A = DiscSection(Disc().radius, 0.067, math.radians(tilt)).segment_area()
     u = frame(math.pi / 2, math.radians(tilt))[2]
+    # the two face sums differ from c_a A u by round-off (7e-14 N of a 1 kN face force); 1e-9 is room
     np.testing.assert_allclose(on.terms["face"][0] - off.terms["face"][0], SOIL.adhesion * A * u, rtol=1e-9,
                                atol=1e-9)
     for term in ("edge", "back_face"):

@@ -136,6 +136,7 @@ def test_trends_give_the_continuous_curves_extreme(curved_rows):
             if r["tilt_deg"] == tilt:
                 i = int(np.argmin(np.abs(cv["sweep_deg"] - r["sweep_deg"])))
                 assert cv["sweep_deg"][i] == r["sweep_deg"]
+                # the same model at the same rpm: equal here (0 difference); 1e-9 leaves room for round-off
                 assert cv[f"{comp}_N"][i] == pytest.approx(r[f"{comp}_N"], rel=1e-9, abs=1e-9)
         at = float(np.interp(e["model_continuous_deg"], cv["sweep_deg"], cv[f"{comp}_N"]))
         four = [r[f"{comp}_N"] for r in curved_rows if r["tilt_deg"] == tilt]

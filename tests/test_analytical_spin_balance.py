@@ -159,7 +159,7 @@ def test_full_mode_in_blocks_gives_the_same_numbers(monkeypatch, block, threads)
     for k in one.terms:
         np.testing.assert_array_equal(blocks.terms[k], one.terms[k], err_msg=k)
     given = np.isfinite(rpm)
-    np.testing.assert_allclose(blocks.rpm[given], rpm[given], rtol=1e-12)
+    np.testing.assert_allclose(blocks.rpm[given], rpm[given], rtol=1e-12)  # rpm -> rad/s -> rpm: round-off
     assert np.all(blocks.rpm[~given] > 0)
     assert all("torque balance" in s for s in np.array(blocks.rpm_source)[~given])
 

@@ -52,8 +52,8 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
     slip (True) or along the slip at the centroid B for the whole face (False). shear_K: the shear
     deformation modulus K of :mod:`shear_mobilisation` (m); 0: friction at full strength everywhere.
 
-    Returns a dict: F, torque, P (the paper's resultant magnitude), b_z, a_x, area (in-plane); with
-    ``report=False`` (the torque balance's iterations) b_z, a_x and area are None where ``exact``.
+    Returns a dict: F, torque, P (the paper's resultant magnitude), b_z, a_x; with ``report=False``
+    (the torque balance's iterations) b_z and a_x are None where ``exact``.
     """
     t, n, u = frame
     l, wl = split_nodes(l0, l1, n_chord)  # (S, Nl)
@@ -72,12 +72,11 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
     ll = l[..., None]
     wp = wgt * p
     P = np.sum(wp, axis=(1, 2))
-    b_z = a_x = area = None
+    b_z = a_x = None
     if report or not exact:  # the point of action B: reported, and the one direction where not exact
         safeP = np.where(P > 0, P, 1.0)
         b_z = np.sum(wp * z, axis=(1, 2)) / safeP
         a_x = np.sum(np.sum(wp, axis=2) * l, axis=1) / safeP
-        area = np.sum(wgt / ct, axis=(1, 2))
     kk, V, b, om = (np.asarray(x, float)[:, None, None] for x in (k, speed, sweep, omega))
     if exact:
         vt, vu = slip(kk, V, b, om, ll, y)
@@ -99,4 +98,4 @@ def face_reaction(sec, l0, l1, A1, uniform, A5, delta, adhesion, frame, k, speed
     fu = np.sum(wu, axis=1)
     torque = -np.sum(wu * l, axis=1) - np.sum(wt * y * et, axis=(1, 2))
     F = fn[:, None] * n + ft[:, None] * t + fu[:, None] * u
-    return {"F": F, "torque": torque, "P": P, "b_z": b_z, "a_x": a_x, "area": area}
+    return {"F": F, "torque": torque, "P": P, "b_z": b_z, "a_x": a_x}

@@ -88,7 +88,7 @@ def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> 
 def evaluate(s: FullSetup, omega, report: bool = True) -> dict:
     """Forces (S, 3) by term and in all, and the soil's torque about the axle (S,), at spin omega (S,).
 
-    report=False: without the face's reported-only b_z, a_x and area (None), for the spin's iterations."""
+    report=False: without the face's reported-only b_z and a_x (None), for the spin's iterations."""
     o = s.options
     omega = np.asarray(omega, float) + 0 * s.sweep
     l0, l1 = active_interval(s.rule, s.sec, s.sweep, s.k, omega, o)
@@ -112,7 +112,7 @@ def evaluate(s: FullSetup, omega, report: bool = True) -> dict:
     F = sum(terms[k]["F"] for k in TERMS)
     torque = sum(terms[k]["torque"] for k in TERMS)
     return {"F": F, "torque": torque, "terms": terms, "l0": l0, "l1": l1, "P": face["P"], "b_z": face["b_z"],
-            "a_x": face["a_x"], "area": face["area"]}
+            "a_x": face["a_x"]}
 
 
 def bearing(s: FullSetup, out: dict) -> np.ndarray:
