@@ -44,6 +44,21 @@ def test_unknown_keys_rejected_with_field_named():
     assert err(ReposeConfig, {"fit": {"sectors": 8}}).field == "fit.sectors"
 
 
+def test_a_table_without_its_tag_takes_the_default_kind():
+    """rotation and psd tables name their kind by mode / kind, each defaulted in its first model
+    (prescribed, mono): leaving the key out must give that model, not pydantic's 'Unable to extract
+    tag', and an unknown tag names the allowed ones."""
+    r = validate(DiscRunConfig, {"rotation": {"rpm": 20.0}}).rotation
+    assert r.mode == "prescribed" and r.rpm == 20.0
+    assert validate(BedConfig, {"psd": {"radius": "15 mm"}}).psd.radius == pytest.approx(0.015)
+    e = err(DiscRunConfig, {"rotation": {"mode": "fre"}})
+    assert e.field == "rotation" and "allowed prescribed, free" in str(e)
+    e = err(BedConfig, {"psd": {"kind": "tab", "radius": "15 mm"}})
+    assert e.field == "psd" and "allowed mono, table" in str(e)
+    # a key of the other kind is still refused under the defaulted one
+    assert err(DiscRunConfig, {"rotation": {"bearing_torque": 1.0}}).field == "rotation.prescribed.bearing_torque"
+
+
 def test_unit_strings():
     d = validate(DiscRunConfig, {"depth": "67 mm", "speed": "2 km/h", "sweep": "0.7853981633974483 rad",
                                  "log_interval": "2 ms", "checkpoint_wall_interval": "300 s"})

@@ -24,7 +24,7 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, Field, field_validator, model_validator
+from pydantic import BaseModel, Discriminator, Field, Tag, field_validator, model_validator
 
 from discforce.config.disc import Disc
 from discforce.data import table4_rpm
@@ -235,7 +235,21 @@ class TablePsd(Model):
         return tuple(f for _, f in self.classes)
 
 
-Psd = Annotated[Union[MonoPsd, TablePsd], Field(discriminator="kind")]
+def _tagged(key: str, *models: type[BaseModel]):
+    """A union of ``models`` told apart by their ``key`` field; a table that leaves ``key`` out gets
+    the first model (whose ``key`` has that default), and an unknown value names the allowed ones."""
+    tags = [m.model_fields[key].default for m in models]
+
+    def tag(v: Any):
+        return v.get(key, tags[0]) if isinstance(v, dict) else getattr(v, key, tags[0])
+
+    allowed = ", ".join(tags)
+    return Annotated[Union[tuple(Annotated[m, Tag(t)] for m, t in zip(models, tags))],
+                     Discriminator(tag, custom_error_type="tag_not_allowed",
+                                   custom_error_message=f"{key}: allowed {allowed}")]
+
+
+Psd = _tagged("kind", MonoPsd, TablePsd)
 
 
 def psd_mean_volume(psd: MonoPsd | TablePsd) -> float:
@@ -415,7 +429,7 @@ class FreeRotation(Model):
     initial_rpm: Number(0.0, 1000.0) = _param(0.0, "Spin at the start (rev/min).", "choice: at rest")
 
 
-Rotation = Annotated[Union[PrescribedRotation, FreeRotation], Field(discriminator="mode")]
+Rotation = _tagged("mode", PrescribedRotation, FreeRotation)
 
 
 class SteadyCriteria(Model):
