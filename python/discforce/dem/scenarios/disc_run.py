@@ -334,8 +334,8 @@ def start_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig, plan: RunP
     runner.next_stage("run", **updates)
 
 
-def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None:
-    """Run (or continue) the 'run' stage to its end."""
+def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig, observe=None) -> None:
+    """Run (or continue) the 'run' stage to its end; ``observe(world, t)``, if given, at every logged row."""
     w = runner.world
     data = runner.state.data
     plan = RunPlan.from_dict(data["plan"])
@@ -355,6 +355,8 @@ def continue_disc(runner: Runner, folder: RunFolder, cfg: DiscRunConfig) -> None
         t = float(w.time) - t0
         f, torque, rpm, x = _disc_row(w)
         log.append(t, f, torque, rpm, x_m=x)
+        if observe is not None:
+            observe(w, t)
         counted = int(runner.state.data.get("counted", 0))
         active = int(runner.state.data.get("active", n_all))
         updates: dict[str, Any] = {
@@ -543,7 +545,7 @@ def _shapes(folder: RunFolder, cfg: DiscRunConfig):
     return shapes_for
 
 
-def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner) -> dict[str, Any]:
+def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner, observe=None) -> dict[str, Any]:
     """Continue a disc-run folder's stages from wherever its state stands to the summary."""
     while True:
         stage = runner.state.stage
@@ -555,7 +557,7 @@ def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner) -> dict[str, A
             dt = _run_time_step(runner.world, cfg)
             start_disc(runner, folder, cfg, plan_run(cfg, layout, bed.surface_height, dt))
         elif stage == "run":
-            continue_disc(runner, folder, cfg)
+            continue_disc(runner, folder, cfg, observe)
         elif stage == "summary":
             summary = summarize(folder, cfg)
             for p in (folder.checkpoint_bin, folder.checkpoint_json):
@@ -565,7 +567,7 @@ def _drive(folder: RunFolder, cfg: DiscRunConfig, runner: Runner) -> dict[str, A
             raise ResumeError(f"{folder.path}: unknown stage {stage!r} in checkpoint.json")
 
 
-def _fresh(folder: RunFolder, cfg: DiscRunConfig, show: bool, every: float) -> dict[str, Any]:
+def _fresh(folder: RunFolder, cfg: DiscRunConfig, show: bool, every: float, observe=None) -> dict[str, Any]:
     hint = f"resume with: discforce dem resume {folder.path}"
     if cfg.bed_file is not None:
         bed = Bed.load(cfg.bed_file)
@@ -581,17 +583,18 @@ def _fresh(folder: RunFolder, cfg: DiscRunConfig, show: bool, every: float) -> d
         world, _, state = new_bed_world(cfg.bed)
         world.set_threads(threads_for(cfg.threads))
         runner = Runner(world, folder, state, "bed", show=show, checkpoint_every_s=every, hint=hint)
-    return _drive(folder, cfg, runner)
+    return _drive(folder, cfg, runner, observe)
 
 
 def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None = None,
               bed: str | Path | None = None, window: str | None = None, overwrite: bool = False,
-              show: bool = True, checkpoint_every_s: float | None = None) -> dict[str, Any]:
+              show: bool = True, checkpoint_every_s: float | None = None, observe=None) -> dict[str, Any]:
     """``discforce dem run``: a disc run in the run folder ``out``; returns the summary.
 
     ``rotation`` ("prescribed" | "free") overrides the config's mode; ``window`` ("auto" | "off") the
     travelling window's mode; ``bed`` uses a saved bed instead of the config's inline bed or bed_file.
-    All are kept in run.json, so a resume applies them again.
+    All are kept in run.json, so a resume applies them again. ``observe(world, t)`` is called at every
+    logged row of this session (not kept: a resume runs without it), for diagnostics that read the world.
     Everything is validated before the folder is touched, so a bad input leaves nothing behind."""
     from discforce.dem.runner import checkpoint_interval
 
@@ -619,7 +622,7 @@ def start_run(config_file: str | Path, out: str | Path, *, rotation: str | None 
     every = checkpoint_interval(cfg.checkpoint_wall_interval if checkpoint_every_s is None else checkpoint_every_s)
     folder.create(src, {"kind": "disc-run", "base_dir": data_dir, "overrides": overrides}, overwrite=overwrite)
     try:
-        return _fresh(folder, load_run_config(folder), show, every)
+        return _fresh(folder, load_run_config(folder), show, every, observe)
     finally:
         folder.release()
 

@@ -1,0 +1,112 @@
+"""Where on the disc the soil pushes in a DEM run: forces and axle torque by part of the disc.
+
+Runs each scenario (a ``kind = "disc-run"`` config) on a prepared bed, through the same call as
+``discforce dem run``, reads the disc's contacts every ``--every`` logged rows, splits them into the
+working face ahead of and behind the axle and above the bed's surface, the rim with its bevel, and the
+back face (:mod:`discforce.dem.post.disc_parts`), and prints their means over the run's summary window
+(the disc centre's travel in ``window_x_m``): contacts, draught, vertical and side force (N) and the
+torque about the axle (N m, positive in the rolling direction), with the run's rpm.
+
+    python examples/disc_parts.py examples/paper/quick/sweep26-tilt0.toml \\
+        examples/paper/quick/sweep26-tilt20.toml --bed beds/quick [--rotation free | --rpm 20.5] [--json]
+
+``--rpm`` imposes one spin on every scenario (to compare settings at equal spin; the scenario must not
+have a [rotation] table of its own). The bed: ``discforce dem bed examples/paper/quick/bed.toml --out
+beds/quick``. Each run goes to a temporary folder unless ``--out DIR`` is given (DIR/<config name>).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from discforce.config.dem import load_scenario
+from discforce.dem.engine import disc_frame
+from discforce.dem.post.disc_parts import PARTS, split
+from discforce.dem.scenarios.bed import Bed
+from discforce.dem.scenarios import disc_run
+
+
+def run_one(config: Path, bed: str, out: Path, rotation: str | None, rpm: float | None, every: int) -> dict:
+    src = config
+    if rpm is not None:
+        data = tomllib.loads(config.read_text())
+        if "rotation" in data:
+            sys.exit(f"{config}: has a [rotation] table of its own; --rpm needs one without")
+        src = out.parent / f"{config.stem}-rpm.toml"
+        src.write_text(config.read_text() + f"\n[rotation]\nrpm = {rpm!r}\n")
+    cfg = load_scenario(src)
+    frame = disc_frame(cfg.sweep, cfg.tilt)
+    surface = Bed.load(bed).surface_height
+    samples: list[tuple[float, dict]] = []
+    rows = [0]
+
+    def observe(world, t):
+        rows[0] += 1
+        if rows[0] % every:
+            return
+        c = world.contacts()
+        on = np.asarray(c["body"]) == disc_run.DISC
+        centre, _ = world.body_pose(disc_run.DISC)
+        parts = split(np.asarray(c["point"])[on], -np.asarray(c["force"])[on], centre, frame, cfg.disc.thickness,
+                      0.5 * cfg.disc.diameter, cfg.disc.bevel, surface)
+        samples.append((float(centre[0]), parts))
+
+    summary = disc_run.start_run(src, out, rotation=rotation, bed=bed, show=False, observe=observe)
+    x0, x1 = summary["window_x_m"]
+    kept = [p for x, p in samples if x0 <= x <= x1]
+    if not kept:
+        sys.exit(f"{config}: no sample in the summary window; lower --every")
+    table = {}
+    for name in PARTS:
+        F = np.mean([p[name]["F"] for p in kept], axis=0)
+        table[name] = {"contacts": float(np.mean([p[name]["contacts"] for p in kept])),
+                       "draught_N": float(-F[0]), "vertical_N": float(F[2]), "side_N": float(-F[1]),
+                       "torque_Nm": float(np.mean([p[name]["torque"] for p in kept]))}
+    return {"config": str(config), "sweep_deg": math.degrees(cfg.sweep), "tilt_deg": math.degrees(cfg.tilt),
+            "rpm": summary["rpm"], "samples": len(kept), "window_x_m": [x0, x1], "parts": table,
+            "total": {k: summary[k] for k in ("draught_N", "vertical_N", "side_N", "torque_Nm")}}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("configs", nargs="+", type=Path)
+    ap.add_argument("--bed", required=True, help="a prepared bed folder (discforce dem bed)")
+    ap.add_argument("--rotation", choices=("prescribed", "free"))
+    ap.add_argument("--rpm", type=float, help="impose this spin on every scenario")
+    ap.add_argument("--every", type=int, default=5, help="logged rows between samples (default 5)")
+    ap.add_argument("--out", type=Path, help="keep the runs in OUT/<config name>")
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args(argv)
+    if a.rpm is not None and a.rotation == "free":
+        ap.error("--rpm and --rotation free exclude each other")
+    if a.every < 1:
+        ap.error("--every must be at least 1")
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for config in a.configs:
+            base = a.out or Path(tmp)
+            base.mkdir(parents=True, exist_ok=True)
+            results.append(run_one(config, a.bed, base / config.stem, a.rotation, a.rpm, a.every))
+    if a.json:
+        print(json.dumps(results, indent=1))
+        return 0
+    for r in results:
+        print(f"{r['config']}: sweep {r['sweep_deg']:g}, tilt {r['tilt_deg']:g}, rpm {r['rpm']:.2f}, "
+              f"{r['samples']} samples over x = {r['window_x_m'][0]:.3f}..{r['window_x_m'][1]:.3f} m")
+        print(f"  {'part':11s} {'contacts':>8s} {'draught N':>10s} {'vertical N':>10s} {'side N':>8s} {'torque N m':>10s}")
+        for name, p in r["parts"].items():
+            print(f"  {name:11s} {p['contacts']:8.1f} {p['draught_N']:10.1f} {p['vertical_N']:10.1f} "
+                  f"{p['side_N']:8.1f} {p['torque_Nm']:10.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

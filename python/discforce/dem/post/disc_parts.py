@@ -1,0 +1,66 @@
+"""Where on the disc the soil pushes: the disc's contact forces split by part (DEM diagnostic).
+
+Each contact of a particle with the disc is given to one part by where its contact point lies in the
+disc's own frame (trace t, up-slope u, working-face normal n; :func:`discforce.dem.engine.disc_frame`,
+which does not turn with the spin), with X the point relative to the disc centre, z = X . n its
+distance from the mid-plane, rho its distance from the axle and R_b = R - t_e / tan(theta_w) the radius
+at which the bevel starts on the back face (:mod:`dem_geometry`'s analytic disc):
+
+* ``face_front`` / ``face_rear``: on the working face (z >= t_e / 2 - tol, rho < R - tol), ahead of /
+  behind the axle's vertical plane (X . t > 0 / <= 0) and below the bed's surface;
+* ``face_above``: on the working face above the bed's original surface (soil lifted onto the face);
+* ``rim``: the rim and the bevel (neither face), the rim's corners included: a sphere beyond the rim
+  touches the disc at a corner (rho = R), and at a coarse particle scale that carries real force;
+* ``back_face``: on the flat back face (z <= -t_e / 2 + tol, rho < R_b).
+
+Per part: the force on the disc (N, world frame) and its torque about the axle (X x F) . n (N m),
+positive in the rolling direction (the spin's sign in :mod:`discforce.dem.scenarios.disc_run`). The
+parts partition the contacts, so their sums are the disc's whole contact force and axle torque.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+PARTS = ("face_front", "face_rear", "face_above", "rim", "back_face")
+
+
+def classify(points, centre, frame, thickness: float, radius: float, bevel: float, surface: float,
+             tol: float = 1e-6) -> np.ndarray:
+    """The part index (into :data:`PARTS`) of each contact point (N, 3).
+
+    frame: the (3, 3) matrix whose columns are t, n x t and n (:func:`discforce.dem.engine.disc_frame`);
+    surface: the bed's surface height (m); bevel: the rim's wedge angle (rad)."""
+    X = np.asarray(points, float).reshape(-1, 3) - np.asarray(centre, float)
+    t, n = frame[:, 0], frame[:, 2]
+    z = X @ n
+    rho = np.linalg.norm(X - np.outer(z, n), axis=1)
+    r_b = radius - thickness / math.tan(bevel)
+    edge = rho >= radius - tol  # the rim itself, its corners included (a sphere off the rim touches one)
+    face = (z >= 0.5 * thickness - tol) & ~edge
+    back = (z <= -0.5 * thickness + tol) & (rho < r_b)
+    above = np.asarray(points, float).reshape(-1, 3)[:, 2] > surface
+    part = np.full(len(X), PARTS.index("rim"))
+    part[back] = PARTS.index("back_face")
+    part[face & ~above & (X @ t > 0)] = PARTS.index("face_front")
+    part[face & ~above & (X @ t <= 0)] = PARTS.index("face_rear")
+    part[face & above] = PARTS.index("face_above")
+    return part
+
+
+def split(points, forces, centre, frame, thickness: float, radius: float, bevel: float,
+          surface: float) -> dict[str, dict[str, np.ndarray | float | int]]:
+    """Per part: ``F`` (3,) the force on the disc, ``torque`` about the axle, ``contacts`` (count).
+
+    forces: (N, 3) forces on the disc at ``points``; the other arguments as in :func:`classify`."""
+    P = np.asarray(points, float).reshape(-1, 3)
+    F = np.asarray(forces, float).reshape(-1, 3)
+    part = classify(P, centre, frame, thickness, radius, bevel, surface)
+    torque = np.cross(P - np.asarray(centre, float), F) @ frame[:, 2]
+    out = {}
+    for k, name in enumerate(PARTS):
+        m = part == k
+        out[name] = {"F": F[m].sum(axis=0), "torque": float(torque[m].sum()), "contacts": int(m.sum())}
+    return out
