@@ -5,7 +5,9 @@ Runs each scenario (a ``kind = "disc-run"`` config) on a prepared bed, through t
 working face ahead of and behind the axle and above the bed's surface, the rim with its bevel, and the
 back face (:mod:`discforce.dem.post.disc_parts`), and prints their means over the run's summary window
 (the disc centre's travel in ``window_x_m``): contacts, draught, vertical and side force (N) and the
-torque about the axle (N m, positive in the rolling direction), with the run's rpm.
+torque about the axle (N m, positive in the rolling direction), with the run's rpm and its means over
+every row of the window (the parts' torques leave out the contacts' rolling-friction couples, which the
+run's torque includes).
 
     python examples/disc_parts.py examples/paper/quick/sweep26-tilt0.toml \\
         examples/paper/quick/sweep26-tilt20.toml --bed beds/quick [--rotation free | --rpm 20.5] [--json]
@@ -105,6 +107,9 @@ def main(argv=None) -> int:
         for name, p in r["parts"].items():
             print(f"  {name:11s} {p['contacts']:8.1f} {p['draught_N']:10.1f} {p['vertical_N']:10.1f} "
                   f"{p['side_N']:8.1f} {p['torque_Nm']:10.2f}")
+        tot = r["total"]
+        print(f"  {'run (all)':11s} {'':8s} {tot['draught_N']:10.1f} {tot['vertical_N']:10.1f} {tot['side_N']:8.1f} "
+              f"{tot['torque_Nm']:10.2f}   (every row; the rest of the torque: rolling-friction couples)")
     return 0
 
 

@@ -15,7 +15,9 @@ at which the bevel starts on the back face (:mod:`dem_geometry`'s analytic disc)
 
 Per part: the force on the disc (N, world frame) and its torque about the axle (X x F) . n (N m),
 positive in the rolling direction (the spin's sign in :mod:`discforce.dem.scenarios.disc_run`). The
-parts partition the contacts, so their sums are the disc's whole contact force and axle torque.
+parts partition the contacts, so their forces add up to the disc's whole contact force; their torques
+add up to the engine's axle torque less the rolling-friction couples of the disc's contacts (type A, at
+most mu_r F_n^s r each, along no force's moment arm), which the engine applies to the disc as well.
 """
 
 from __future__ import annotations

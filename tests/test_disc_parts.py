@@ -1,0 +1,134 @@
+"""The disc's contact forces split by part: which part a point belongs to, torques about the axle, and
+the parts adding up to the engine's force and torque on the disc."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from discforce.dem.engine import disc_frame
+from discforce.dem.post.disc_parts import PARTS, classify, split
+from discforce.dem.scenarios import disc_run as R
+from discforce.dem.scenarios.bed import Bed
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ROOT / "examples" / "tiny.toml"
+T, RAD, BEVEL = 0.006, 0.23, math.radians(16.0)
+R_B = RAD - T / math.tan(BEVEL)  # 0.2091 m: where the bevel starts on the back face
+
+
+def _points(frame, centre, local):
+    """World points of disc-frame points (l along t, y below the centre, z along n)."""
+    t, n = frame[:, 0], frame[:, 2]
+    u = np.cross(t, n)
+    return np.array([centre + l * t - y * u + z * n for l, y, z in local])
+
+
+@pytest.mark.parametrize("sweep, tilt", [(6.0, 0.0), (26.0, 20.0), (90.0, 20.0)])
+def test_points_go_to_their_part(sweep, tilt):
+    frame = disc_frame(math.radians(sweep), math.radians(tilt))
+    centre = np.array([0.3, 0.2, 0.163])
+    surface = 0.0  # the centre is 163 mm above it
+    local = [
+        (0.05, 0.20, T / 2),        # working face, ahead of the axle, 37 mm deep (in the plane)
+        (-0.05, 0.20, T / 2),       # working face, behind
+        (0.0, 0.10, T / 2),         # working face above the surface
+        (0.0, RAD, T / 2),          # the rim's corner on the working face
+        (0.0, RAD, 0.0),            # the rim (a sharp edge: the corner itself) mid-thickness
+        (0.0, 0.5 * (R_B + RAD), -T / 4),  # on the bevel
+        (0.02, 0.20, -T / 2),       # back face, inside R_b
+    ]
+    want = ["face_front", "face_rear", "face_above", "rim", "rim", "rim", "back_face"]
+    # the face_rear and face_above points must really be below / above the surface in this frame
+    P = _points(frame, centre, local)
+    assert P[0, 2] < surface and P[1, 2] < surface and P[2, 2] > surface
+    got = [PARTS[k] for k in classify(P, centre, frame, T, RAD, BEVEL, surface)]
+    assert got == want
+
+
+def test_torque_about_the_axle_has_the_rolling_sign():
+    """At the lowest point a backward force (soil dragging the rim back) drives a disc rolling forward:
+    torque +r |F| (sweep 0, tilt 0: t = x, n = y, the spin about +n rolls the bottom backward)."""
+    frame = disc_frame(0.0, 0.0)
+    centre = np.zeros(3)
+    bottom = np.array([[0.0, T / 2, -0.2]])  # on the working face (n = +y), straight below the axle
+    out = split(bottom, np.array([[-10.0, 0.0, 0.0]]), centre, frame, T, RAD, BEVEL, surface=0.1)
+    assert [k for k, v in out.items() if v["contacts"]] == ["face_rear"]
+    assert out["face_rear"]["torque"] == pytest.approx(0.2 * 10.0, rel=1e-12)
+    # a radial force (along the rim's normal) has no torque about the axle
+    out = split(bottom, np.array([[0.0, 0.0, 50.0]]), centre, frame, T, RAD, BEVEL, surface=0.1)
+    assert out["face_rear"]["torque"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_parts_partition_the_contacts():
+    """Random points and forces: each contact lands in exactly one part, so counts, forces and torques
+    of the parts add up to the whole (to round-off of a five-term sum)."""
+    rng = np.random.default_rng(3)
+    frame = disc_frame(math.radians(26.0), math.radians(20.0))
+    centre = np.array([0.1, -0.2, 0.16])
+    n = 400
+    local = np.column_stack([rng.uniform(-RAD, RAD, n), rng.uniform(-RAD, RAD, n),
+                             rng.choice([T / 2, -T / 2, 0.0], n)])
+    P = _points(frame, centre, local)
+    F = rng.normal(0.0, 20.0, (n, 3))
+    out = split(P, F, centre, frame, T, RAD, BEVEL, surface=0.0)
+    assert sum(v["contacts"] for v in out.values()) == n
+    assert all(v["contacts"] > 0 for v in out.values())
+    total = sum(v["F"] for v in out.values())
+    np.testing.assert_allclose(total, F.sum(axis=0), rtol=0, atol=1e-12 * np.abs(F).sum())
+    torque = np.cross(P - centre, F) @ frame[:, 2]
+    assert sum(v["torque"] for v in out.values()) == pytest.approx(torque.sum(), abs=1e-12 * np.abs(torque).sum())
+
+
+@pytest.mark.slow
+def test_parts_add_up_to_the_engines_force_and_torque_on_the_disc(tmp_path):
+    """In a real (tiny) run the parts' sums are the disc's body force and axle torque of the next step
+    (contacts() gives the forces the next step applies; samples where the disc's partners change in that
+    step are left out, as in test_newtons_third_law_on_the_disc). Tolerance: n eps sum|f| per component
+    (a recursive sum of n terms in the engine's order); the torque within the contacts' rolling-friction
+    couples, which the engine adds to the disc and no contact force carries."""
+    calls = []
+
+    def observe(world, t):
+        calls.append(t)
+
+    R.start_run(TINY, tmp_path / "run", show=False, observe=observe)
+    rows = (tmp_path / "run" / "forces.csv").read_text().count("\n") - 1
+    assert len(calls) == rows > 0  # the observer sees every logged row
+    cfg = R.load_run_config(R.RunFolder(tmp_path / "run"))
+    bed = Bed.load(tmp_path / "run" / "bed")
+    w = bed.world(threads=2)
+    dt = R._run_time_step(w, cfg)
+    plan = R.plan_run(cfg, bed.layout, bed.surface_height, dt)
+    R.place_disc(w, cfg, plan)
+    w.step(int(0.16 / dt))
+    frame = disc_frame(cfg.sweep, cfg.tilt)
+    mu_r = cfg.contact_params.soil_steel.rolling_friction
+    r_max = float(np.max(w.radii()))
+    eps = np.finfo(float).eps
+    checked = 0
+    for _ in range(8):
+        w.step(37)
+        c = w.contacts()
+        on = c["body"] == R.DISC
+        centre, _ = w.body_pose(R.DISC)
+        P, f = c["point"][on], -c["force"][on]
+        out = split(P, f, np.asarray(centre), frame, cfg.disc.thickness, cfg.disc.radius, cfg.disc.bevel,
+                    bed.surface_height)
+        partners = set(c["a"][on].tolist())
+        w.step(1)
+        c2 = w.contacts()
+        if set(c2["a"][c2["body"] == R.DISC].tolist()) != partners:
+            continue
+        F = sum(v["F"] for v in out.values())
+        body = np.asarray(w.body_force(R.DISC))
+        np.testing.assert_allclose(F, body, rtol=0, atol=len(f) * eps * float(np.abs(f).sum()))
+        tq = np.cross(P - np.asarray(centre), f) @ frame[:, 2]
+        axle = float(np.dot(w.body_torque(R.DISC), frame[:, 2]))
+        # the engine's torque also carries the rolling-friction couples of the disc's contacts (type A,
+        # each at most mu_r F_n^s r_con, r_con <= the particle's radius), which are no force's moment
+        couples = mu_r * float(np.abs(c["fn_s"][on]).sum()) * r_max
+        assert abs(sum(v["torque"] for v in out.values()) - axle) <= couples + len(f) * eps * float(np.abs(tq).sum())
+        checked += 1
+    assert checked >= 4
