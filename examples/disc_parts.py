@@ -14,7 +14,7 @@ run's torque includes).
 
 ``--rpm`` imposes one spin on every scenario (to compare settings at equal spin; the scenario must not
 have a [rotation] table of its own). The bed: ``discforce dem bed examples/paper/quick/bed.toml --out
-beds/quick``. Each run goes to a temporary folder unless ``--out DIR`` is given (DIR/<config name>).
+beds/quick``; without ``--bed`` each scenario makes or loads its own (``[bed]`` or ``bed_file``). Each run goes to a temporary folder unless ``--out DIR`` is given (DIR/<config name>).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from discforce.dem.scenarios.bed import Bed
 from discforce.dem.scenarios import disc_run
 
 
-def run_one(config: Path, bed: str, out: Path, rotation: str | None, rpm: float | None, every: int) -> dict:
+def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm: float | None, every: int) -> dict:
     src = config
     if rpm is not None:
         data = tomllib.loads(config.read_text())
@@ -46,7 +46,7 @@ def run_one(config: Path, bed: str, out: Path, rotation: str | None, rpm: float 
         src.write_text(config.read_text() + f"\n[rotation]\nrpm = {rpm!r}\n")
     cfg = load_scenario(src)
     frame = disc_frame(cfg.sweep, cfg.tilt)
-    surface = Bed.load(bed).surface_height
+    surface = [Bed.load(bed).surface_height] if bed else []  # else from the run's own bed, once made
     samples: list[tuple[float, dict]] = []
     rows = [0]
 
@@ -57,8 +57,10 @@ def run_one(config: Path, bed: str, out: Path, rotation: str | None, rpm: float 
         c = world.contacts()
         on = np.asarray(c["body"]) == disc_run.DISC
         centre, _ = world.body_pose(disc_run.DISC)
+        if not surface:
+            surface.append(Bed.load(out / "bed").surface_height)
         parts = split(np.asarray(c["point"])[on], -np.asarray(c["force"])[on], centre, frame, cfg.disc.thickness,
-                      0.5 * cfg.disc.diameter, cfg.disc.bevel, surface)
+                      0.5 * cfg.disc.diameter, cfg.disc.bevel, surface[0])
         samples.append((float(centre[0]), parts))
 
     summary = disc_run.start_run(src, out, rotation=rotation, bed=bed, show=False, observe=observe)
@@ -80,7 +82,7 @@ def run_one(config: Path, bed: str, out: Path, rotation: str | None, rpm: float 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("configs", nargs="+", type=Path)
-    ap.add_argument("--bed", required=True, help="a prepared bed folder (discforce dem bed)")
+    ap.add_argument("--bed", help="a prepared bed folder (discforce dem bed); default: the scenario's own bed")
     ap.add_argument("--rotation", choices=("prescribed", "free"))
     ap.add_argument("--rpm", type=float, help="impose this spin on every scenario")
     ap.add_argument("--every", type=int, default=5, help="logged rows between samples (default 5)")

@@ -132,3 +132,21 @@ def test_parts_add_up_to_the_engines_force_and_torque_on_the_disc(tmp_path):
         assert abs(sum(v["torque"] for v in out.values()) - axle) <= couples + len(f) * eps * float(np.abs(tq).sum())
         checked += 1
     assert checked >= 4
+
+
+@pytest.mark.slow
+def test_the_example_script_adds_up_to_the_runs_forces(capsys):
+    """examples/disc_parts.py on the tiny scenario with a sample at every row: the parts' mean forces add
+    up to the run's own means over its window. Not exactly: contacts() gives the forces of the step after
+    each logged one, one of the many steps between rows; 0.5 % covers that (0.02 % seen)."""
+    import importlib.util
+    import json
+
+    spec = importlib.util.spec_from_file_location("disc_parts_example", ROOT / "examples" / "disc_parts.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    assert example.main([str(TINY), "--json", "--every", "1"]) == 0
+    (r,) = json.loads(capsys.readouterr().out)
+    assert r["samples"] > 50 and set(r["parts"]) == set(PARTS)
+    for k in ("draught_N", "vertical_N", "side_N"):
+        assert sum(p[k] for p in r["parts"].values()) == pytest.approx(r["total"][k], rel=5e-3), k
