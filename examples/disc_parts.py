@@ -13,8 +13,10 @@ run's torque includes).
         examples/paper/quick/sweep26-tilt20.toml --bed beds/quick [--rotation free | --rpm 20.5] [--json]
 
 ``--rpm`` imposes one spin on every scenario (to compare settings at equal spin; the scenario must not
-have a [rotation] table of its own). The bed: ``discforce dem bed examples/paper/quick/bed.toml --out
-beds/quick``; without ``--bed`` each scenario makes or loads its own (``[bed]`` or ``bed_file``). Each run goes to a temporary folder unless ``--out DIR`` is given (DIR/<config name>).
+have a [rotation] table of its own; it is run from a copy in the output folder, so give ``--bed`` when
+its ``bed_file`` is a relative path). The bed: ``discforce dem bed examples/paper/quick/bed.toml --out
+beds/quick``; without ``--bed`` each scenario makes or loads its own (``[bed]`` or ``bed_file``). Each
+run goes to a temporary folder unless ``--out DIR`` is given (DIR/<config name>).
 """
 
 from __future__ import annotations

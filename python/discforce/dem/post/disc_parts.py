@@ -4,7 +4,8 @@ Each contact of a particle with the disc is given to one part by where its conta
 disc's own frame (trace t, up-slope u, working-face normal n; :func:`discforce.dem.engine.disc_frame`,
 which does not turn with the spin), with X the point relative to the disc centre, z = X . n its
 distance from the mid-plane, rho its distance from the axle and R_b = R - t_e / tan(theta_w) the radius
-at which the bevel starts on the back face (:mod:`dem_geometry`'s analytic disc):
+at which the bevel starts on the back face (the sharp-edged analytic disc of
+``crates/dem-geometry/src/disc.rs``):
 
 * ``face_front`` / ``face_rear``: on the working face (z >= t_e / 2 - tol, rho < R - tol), ahead of /
   behind the axle's vertical plane (X . t > 0 / <= 0) and below the bed's surface;
