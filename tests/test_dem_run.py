@@ -11,6 +11,7 @@ from discforce.dem.scenarios import disc_run as R
 from discforce.dem.scenarios.bed import Bed
 from discforce.config.dem import scenario_from_dict
 from discforce.dem.engine import STEEL, build_world, disc_frame, quat_from_matrix
+from discforce.dem.post.disc_parts import split
 from discforce.config.schema import load_toml
 from discforce.io.tables import read_forces
 from discforce.io.vtk import read_pvd
@@ -63,7 +64,9 @@ def test_newtons_third_law_on_the_disc(tiny_run):
     body_force is compared (a contact that forms in that step would be missing: such samples are left
     out, by comparing the disc's contact partners before and after). The engine sums n terms in its own
     order, a recursive sum with error below (n - 1) eps sum|f_i|; the reference is math.fsum (exactly
-    rounded). Tolerance: n eps sum|f_i| per component."""
+    rounded). Tolerance: n eps sum|f_i| per component. The same contacts split by part of the disc
+    (:mod:`discforce.dem.post.disc_parts`) must add up to the same force and, within the rolling-friction
+    couples, to the engine's axle torque."""
     out, _ = tiny_run
     cfg = R.load_run_config(R.RunFolder(out))
     bed = Bed.load(out / "bed")
@@ -72,12 +75,16 @@ def test_newtons_third_law_on_the_disc(tiny_run):
     plan = R.plan_run(cfg, bed.layout, bed.surface_height, dt)
     R.place_disc(w, cfg, plan)
     w.step(int(0.16 / dt))  # footprint inside the bed by then
+    frame = disc_frame(cfg.sweep, cfg.tilt)
+    mu_r = cfg.contact_params.soil_steel.rolling_friction
+    r_max = float(np.max(w.radii()))
     eps = np.finfo(float).eps
     checked = 0
     for _ in range(8):
         w.step(37)
         c = w.contacts()
         on_disc = c["body"] == R.DISC
+        centre, _ = w.body_pose(R.DISC)
         f, partners = c["force"][on_disc], set(c["a"][on_disc].tolist())
         assert f.shape[0] > 0
         w.step(1)
@@ -89,6 +96,17 @@ def test_newtons_third_law_on_the_disc(tiny_run):
             ref = -math.fsum(f[:, k])
             tol = f.shape[0] * eps * float(np.abs(f[:, k]).sum())
             assert abs(body[k] - ref) <= tol, (k, body[k], ref, tol)
+        # split by part of the disc (dem.post.disc_parts) the same forces add up to the same total, and
+        # their torques to the engine's axle torque within the contacts' rolling-friction couples (type
+        # A, each at most mu_r F_n^s r_con, r_con <= the particle's radius), which no force's moment carries
+        parts = split(c["point"][on_disc], -f, np.asarray(centre), frame, cfg.disc.thickness, cfg.disc.radius,
+                      cfg.disc.bevel, bed.surface_height)
+        F = sum(v["F"] for v in parts.values())
+        np.testing.assert_allclose(F, body, rtol=0, atol=f.shape[0] * eps * float(np.abs(f).sum()))
+        tq = np.cross(c["point"][on_disc] - np.asarray(centre), -f) @ frame[:, 2]
+        axle = float(np.dot(w.body_torque(R.DISC), frame[:, 2]))
+        couples = mu_r * float(np.abs(c["fn_s"][on_disc]).sum()) * r_max
+        assert abs(sum(v["torque"] for v in parts.values()) - axle) <= couples + f.shape[0] * eps * np.abs(tq).sum()
         checked += 1
     assert checked >= 4
 

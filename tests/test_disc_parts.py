@@ -10,7 +10,6 @@ import pytest
 from discforce.dem.engine import disc_frame
 from discforce.dem.post.disc_parts import PARTS, classify, split
 from discforce.dem.scenarios import disc_run as R
-from discforce.dem.scenarios.bed import Bed
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "examples" / "tiny.toml"
@@ -82,56 +81,14 @@ def test_parts_partition_the_contacts():
 
 
 @pytest.mark.slow
-def test_parts_add_up_to_the_engines_force_and_torque_on_the_disc(tmp_path):
-    """In a real (tiny) run the parts' sums are the disc's body force and axle torque of the next step
-    (contacts() gives the forces the next step applies; samples where the disc's partners change in that
-    step are left out, as in test_newtons_third_law_on_the_disc). Tolerance: n eps sum|f| per component
-    (a recursive sum of n terms in the engine's order); the torque within the contacts' rolling-friction
-    couples, which the engine adds to the disc and no contact force carries."""
+def test_the_observer_sees_every_logged_row(tmp_path):
+    """start_run(observe=...) calls the observer once per row of forces.csv (the parts' sums against the
+    engine's force and torque on the disc are checked in test_dem_run's Newton's-third-law test)."""
     calls = []
-
-    def observe(world, t):
-        calls.append(t)
-
-    R.start_run(TINY, tmp_path / "run", show=False, observe=observe)
+    R.start_run(TINY, tmp_path / "run", show=False, observe=lambda world, t: calls.append(t))
     rows = (tmp_path / "run" / "forces.csv").read_text().count("\n") - 1
-    assert len(calls) == rows > 0  # the observer sees every logged row
-    cfg = R.load_run_config(R.RunFolder(tmp_path / "run"))
-    bed = Bed.load(tmp_path / "run" / "bed")
-    w = bed.world(threads=2)
-    dt = R._run_time_step(w, cfg)
-    plan = R.plan_run(cfg, bed.layout, bed.surface_height, dt)
-    R.place_disc(w, cfg, plan)
-    w.step(int(0.16 / dt))
-    frame = disc_frame(cfg.sweep, cfg.tilt)
-    mu_r = cfg.contact_params.soil_steel.rolling_friction
-    r_max = float(np.max(w.radii()))
-    eps = np.finfo(float).eps
-    checked = 0
-    for _ in range(8):
-        w.step(37)
-        c = w.contacts()
-        on = c["body"] == R.DISC
-        centre, _ = w.body_pose(R.DISC)
-        P, f = c["point"][on], -c["force"][on]
-        out = split(P, f, np.asarray(centre), frame, cfg.disc.thickness, cfg.disc.radius, cfg.disc.bevel,
-                    bed.surface_height)
-        partners = set(c["a"][on].tolist())
-        w.step(1)
-        c2 = w.contacts()
-        if set(c2["a"][c2["body"] == R.DISC].tolist()) != partners:
-            continue
-        F = sum(v["F"] for v in out.values())
-        body = np.asarray(w.body_force(R.DISC))
-        np.testing.assert_allclose(F, body, rtol=0, atol=len(f) * eps * float(np.abs(f).sum()))
-        tq = np.cross(P - np.asarray(centre), f) @ frame[:, 2]
-        axle = float(np.dot(w.body_torque(R.DISC), frame[:, 2]))
-        # the engine's torque also carries the rolling-friction couples of the disc's contacts (type A,
-        # each at most mu_r F_n^s r_con, r_con <= the particle's radius), which are no force's moment
-        couples = mu_r * float(np.abs(c["fn_s"][on]).sum()) * r_max
-        assert abs(sum(v["torque"] for v in out.values()) - axle) <= couples + len(f) * eps * float(np.abs(tq).sum())
-        checked += 1
-    assert checked >= 4
+    assert len(calls) == rows > 0
+    assert calls == sorted(calls)
 
 
 @pytest.mark.slow
