@@ -65,7 +65,7 @@ def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm:
                       0.5 * cfg.disc.diameter, cfg.disc.bevel, surface[0])
         samples.append((float(centre[0]), parts))
 
-    summary = disc_run.start_run(src, out, rotation=rotation, bed=bed, show=False, observe=observe)
+    summary = disc_run.start_run(src, out, rotation=rotation, bed=bed, observe=observe)  # progress on stderr
     x0, x1 = summary["window_x_m"]
     kept = [p for x, p in samples if x0 <= x <= x1]
     if not kept:
