@@ -199,7 +199,7 @@ def test_no_bevel_contact_beyond_its_sweep():
     on = predict(Operation(sweep=limit - 1, rpm=20), SOIL, None, FULL)
     off = predict(Operation(sweep=limit + 0.5, rpm=20), SOIL, None, FULL)
     assert on.terms["edge"]["side_N"] < -1.0
-    assert off.terms["edge"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0}
+    assert off.terms["edge"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0, "torque_Nm": 0.0}
 
 
 def test_bevel_normal_force_matches_an_independent_integral():
@@ -564,9 +564,23 @@ def test_unknown_friction_mode_is_refused():
         resultant_direction(kin, -0.2 * u, 1.0, 0.4, "sideways")
 
 
+def test_a_free_discs_terms_balance_the_bearing():
+    """With the rpm from the torque balance the terms' torques about the axle add up to the bearing's
+    friction M = mu |F| d_m / 2 (bearing.py), to the root's tolerance (rtol 1e-9 of Omega times the
+    torque's slope, under 1e-6 N m here); at sweep 6 the face drives the disc and the edge brakes it."""
+    from discforce.analytical.bearing import bearing_moment
+
+    for tilt in (0, 20):
+        p = predict(Operation(sweep=6, tilt=tilt, predict_rotation=True), SOIL, None, FULL)
+        F = np.array([[-p.draught_N, -p.side_N, p.vertical_N]])
+        M = float(bearing_moment(F, FULL.bearing_friction, FULL.bearing_diameter, FULL.bearing_torque)[0])
+        assert sum(t["torque_Nm"] for t in p.terms.values()) == pytest.approx(M, abs=1e-6)
+        assert p.terms["face"]["torque_Nm"] > 1.0 and p.terms["edge"]["torque_Nm"] < -1.0
+
+
 def test_full_mode_terms_add_up_to_the_total():
     p = predict(Operation(sweep=6, tilt=20), SOIL, None, FULL)
-    for k in ("draught_N", "vertical_N", "side_N"):
+    for k in ("draught_N", "vertical_N", "side_N", "torque_Nm"):
         assert sum(t[k] for t in p.terms.values()) == pytest.approx(getattr(p, k), rel=1e-12)
     # the back bevel pushes the disc towards its working side (side force down) and lifts it
     assert p.terms["edge"]["side_N"] < 0 < p.terms["edge"]["vertical_N"]

@@ -98,12 +98,12 @@ def test_half_angle_bevels_bear_only_at_smaller_sweeps():
     both = predict(op, soil, None, Options(mode="full", bevel_side="both")).terms
     front = predict(op, soil, None, Options(mode="full", bevel_side="front")).terms
     assert back["edge"]["side_N"] < -1.0  # the wall pushes the disc towards the land side
-    assert both["edge"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0}
+    assert both["edge"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0, "torque_Nm": 0.0}
     # either side of the two-bevel limit (5.7 deg): bears at 5.5 deg, not at 5.9 deg
     near = [predict(Operation(sweep=b, rpm=20), soil, None, Options(mode="full", bevel_side="both")).terms["edge"]
             for b in (5.5, 5.9)]
     assert near[0]["side_N"] < 0.0 and near[1]["side_N"] == 0.0
-    assert front["edge"] == front["back_face"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0}
+    assert front["edge"] == front["back_face"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0, "torque_Nm": 0.0}
 
 
 def test_rankine_passive_with_a_surcharge():

@@ -124,6 +124,9 @@ def test_predict_at_sweep_90_shows_no_round_off(capsys):
     for key in ("side_N", "a_x_m", "delta_x_deg"):  # zero by symmetry
         line = next(line for line in out.splitlines() if key in line)
         assert line.split()[-2] == "0", line
+    face = next(line for line in out.splitlines() if "face: D, V, S (N); torque (N m)" in line)
+    assert face.split(";")[-1].split()[0] == "0", face  # its torque about the axle: 0 by symmetry (1e-14 N m)
     assert "-0" not in out
     code, out, _ = run(["predict", "--sweep", "90", "--tilt", "20", "--mode", "full", "--json"], capsys)
-    assert abs(json.loads(out)["side_N"]) < 1e-9
+    d = json.loads(out)
+    assert abs(d["side_N"]) < 1e-9 and abs(d["terms"]["face"]["torque_Nm"]) < 1e-9

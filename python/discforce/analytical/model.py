@@ -54,7 +54,7 @@ class Prediction:
     factors: dict
     active_rule: str
     inputs: dict = field(default_factory=dict)
-    terms: dict = field(default_factory=dict)  # full mode: D, V, S of each term (face, edge, back_face)
+    terms: dict = field(default_factory=dict)  # full mode: D, V, S and axle torque of each term (face, edge, back_face)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -243,6 +243,6 @@ def _predict_full(operation: Operation, soil: Soil, disc: Disc, options: Options
         active_rule=p.active_rule,
         inputs={"operation": operation.model_dump(), "soil": soil.model_dump(), "disc": disc.model_dump(),
                 "options": options.model_dump(), "units": "SI (m, m/s, Pa, kg/m^3, rad, rpm)"},
-        terms={k: {"draught_N": float(-v[0, 0]), "vertical_N": float(v[0, 2]), "side_N": float(-v[0, 1])}
-               for k, v in p.terms.items()},
+        terms={k: {"draught_N": float(-v[0, 0]), "vertical_N": float(v[0, 2]), "side_N": float(-v[0, 1]),
+                   "torque_Nm": float(p.term_torques[k][0])} for k, v in p.terms.items()},
     )

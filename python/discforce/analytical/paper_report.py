@@ -62,6 +62,7 @@ def run_settings(options: Options, soil_name="sandy-loam-ttt") -> list[dict]:
         for name, Ft in p.terms.items():
             row[f"{name}_draught_N"], row[f"{name}_vertical_N"], row[f"{name}_side_N"] = (
                 float(-Ft[i, 0]), float(Ft[i, 2]), float(-Ft[i, 1]))
+            row[f"{name}_torque_Nm"] = float(p.term_torques[name][i])
         rows.append(row)
     return rows
 

@@ -42,7 +42,9 @@ SOIL_KEYS = ("gamma", "c", "c_a", "phi", "delta", "q", "repose")
 class Predictions:
     """Arrays (S,) of the soil's reaction on the disc (N): D = -F.x, V = F.z, S = -F.y, and details.
 
-    terms: full mode, the force (S, 3) of each term (face, edge, back_face) in the frame x, y, z.
+    terms: full mode, the force (S, 3) of each term (face, edge, back_face) in the frame x, y, z;
+    term_torques: the same terms' torques (S,) about the axle (N m, positive in the rolling direction),
+    which add up to ``torque_Nm``.
     """
 
     sweep_deg: np.ndarray
@@ -65,6 +67,7 @@ class Predictions:
     factors_how: str
     terms: dict = field(default_factory=dict)
     factors: dict = field(default_factory=dict)
+    term_torques: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.draught_N)
@@ -79,6 +82,7 @@ class Predictions:
             for name, F in self.terms.items():
                 row[f"{name}_draught_N"], row[f"{name}_vertical_N"], row[f"{name}_side_N"] = (
                     float(-F[i, 0]), float(F[i, 2]), float(-F[i, 1]))
+                row[f"{name}_torque_Nm"] = float(self.term_torques[name][i])
             out.append(row)
         return out
 
@@ -302,6 +306,7 @@ def predict_many(sweep_deg, tilt_deg=0.0, depth=0.067, speed=2.0 / 3.6, rpm=None
         s = full_model.setup(sweep, tilt, depth, speed, r, soil_a, fac, options, rule, disc)
         out, omega = full_model.solve(s, omega)
         terms = {k: v["F"] for k, v in out["terms"].items()}
+        term_torques = {k: v["torque"] for k, v in out["terms"].items()}
     else:
         if options.scrubbing:
             return _loop(b_deg, t_deg, depth, speed, omega, source, soil, disc, options)
@@ -311,13 +316,14 @@ def predict_many(sweep_deg, tilt_deg=0.0, depth=0.067, speed=2.0 / 3.6, rpm=None
         if need.any():
             omega[need] = _paper_spin(_subset_paper(s, need))
         out = _paper_evaluate(s, omega)
-        terms = {}
+        terms, term_torques = {}, {}
     F = out["F"]
     return Predictions(
         sweep_deg=b_deg, tilt_deg=t_deg, depth_m=depth, speed_m_s=speed,
         draught_N=-F[:, 0], vertical_N=F[:, 2], side_N=-F[:, 1], rpm=omega * RPM, rpm_source=source,
         P_N=out["P"], b_z_m=out["b_z"], a_x_m=out["a_x"], chord_m=sec.chord, active_length_m=out["l1"] - out["l0"],
         torque_Nm=out["torque"], active_rule=rule, mode=options.mode, factors_how=fac.how, terms=terms,
+        term_torques=term_torques,
         factors={"N_gamma": fac.N_gamma, "N_c": fac.N_c, "N_ca": fac.N_ca, "N_q": fac.N_q, "N_a": fac.N_a,
                  "rupture_angle_deg": np.degrees(fac.rupture_angle), "m": fac.m})
 

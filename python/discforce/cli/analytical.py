@@ -130,7 +130,9 @@ def predict(
                  f"{op.speed * 3.6:g} km/h ({opts.factors} factors, {opts.mode} mode)",
                  [(k, number_text(d[k], ".4g", k.rsplit("_", 1)[-1])) for k in keys]
                  + [("rpm source", p.rpm_source), ("active part", p.active_rule)]
-                 + [(f"{term}: D, V, S (N)", ", ".join(force_text(v) for v in f.values())) for term, f in p.terms.items()]
+                 + [(f"{term}: D, V, S (N); torque (N m)",
+                     ", ".join(force_text(f[k]) for k in ("draught_N", "vertical_N", "side_N"))
+                     + "; " + number_text(f["torque_Nm"], ".3g", "N m")) for term, f in p.terms.items()]
                  + [(f"{k} median [5 %, 95 %]", f"{v['median']:.4g} [{v['p5']:.4g}, {v['p95']:.4g}]")
                     for k, v in (bands or {}).items()])
     by_source: dict[str, list[str]] = {}

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 
-ROUND_OFF = {"N": 1e-9, "m": 1e-12, "deg": 1e-9}  # forces of 1-10,000 N, lengths of mm to m, angles of deg
+ROUND_OFF = {"N": 1e-9, "m": 1e-12, "deg": 1e-9, "N m": 1e-9}  # forces of 1-10,000 N, lengths of mm to m,
+# angles of deg, torques of forces at arms of 0.1 m
 
 
 def number_text(value: float, spec: str = ".4g", unit: str | None = None) -> str:
