@@ -190,6 +190,21 @@ def test_progress_lines_when_the_output_is_not_a_terminal(capsys, monkeypatch):
     assert "settle:  50.0 %" in err and "ETA" in err
 
 
+def test_progress_eta_counts_the_time_between_the_engines_steps(capsys, monkeypatch):
+    """Half the steps done in 0.5 s of engine time but 20 s of wall clock (force rows, window updates,
+    checkpoints between the chunks): the line's ETA is the wall clock's, 20 s, not the engine's 0.5 s."""
+    from discforce.dem import runner as R
+
+    clock = [1000.0]
+    monkeypatch.setattr(R.time, "monotonic", lambda: clock[0])
+    monkeypatch.setattr(R._Progress, "LINE_EVERY_S", 0.0)
+    bar = R._Progress(True, "disc run", total=100, n_particles=10)
+    clock[0] += 20.0
+    with bar:
+        bar.advance(50, 0.5)
+    assert "ETA 20 s" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------- ParaView
 
 

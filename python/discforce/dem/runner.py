@@ -385,7 +385,7 @@ class _Progress:
         self.lines = show and not self.live
         self.label, self.total, self.n = label, max(int(total), 1), max(int(n_particles), 1)
         self.done, self.wall = 0, 0.0
-        self._last_line = time.monotonic()
+        self._start = self._last_line = time.monotonic()
         self._bar = None
         if self.live:
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -416,9 +416,12 @@ class _Progress:
         elif self.lines and time.monotonic() - self._last_line >= self.LINE_EVERY_S:
             self._last_line = time.monotonic()
             frac = min(self.done / self.total, 1.0)
-            eta = self.wall * (1.0 - frac) / frac if frac > 0 else float("nan")
+            # from the wall clock since the start, which also sees what runs between the engine's steps
+            # (force rows, the window's updates, snapshots, checkpoints); the engine's time alone is less
+            elapsed = time.monotonic() - self._start
+            eta = elapsed * (1.0 - frac) / frac if frac > 0 else float("nan")
             print(f"{self.label}: {100 * frac:5.1f} % ({self.done}/{self.total} steps), {rate / 1e6:.2f} M "
-                  f"particle-steps/s, ETA {eta:.0f} s (at most)", file=sys.stderr, flush=True)
+                  f"particle-steps/s in the engine, ETA {eta:.0f} s", file=sys.stderr, flush=True)
 
 
 class Runner:
