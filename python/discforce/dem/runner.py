@@ -384,7 +384,7 @@ class _Progress:
         self.live = show and sys.stderr.isatty()
         self.lines = show and not self.live
         self.label, self.total, self.n = label, max(int(total), 1), max(int(n_particles), 1)
-        self.done, self.wall = 0, 0.0
+        self.done = 0
         self._start = self._last_line = time.monotonic()
         self._bar = None
         if self.live:
@@ -409,7 +409,6 @@ class _Progress:
 
     def advance(self, k: int, wall_s: float) -> None:
         self.done += k
-        self.wall += wall_s
         rate = self.n * k / wall_s if wall_s > 0 else 0.0
         if self._bar is not None:
             self._bar.update(self._task, advance=k, rate=f"{rate / 1e6:.2f} M particle-steps/s")
@@ -421,7 +420,8 @@ class _Progress:
             elapsed = time.monotonic() - self._start
             eta = elapsed * (1.0 - frac) / frac if frac > 0 else float("nan")
             print(f"{self.label}: {100 * frac:5.1f} % ({self.done}/{self.total} steps), {rate / 1e6:.2f} M "
-                  f"particle-steps/s in the engine, ETA {eta:.0f} s", file=sys.stderr, flush=True)
+                  f"particle-steps/s in the engine, ETA {eta:.0f} s (at most: a stage may end before its last step)",
+                  file=sys.stderr, flush=True)
 
 
 class Runner:
