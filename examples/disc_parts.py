@@ -107,7 +107,8 @@ def main(argv=None) -> int:
     for r in results:
         print(f"{r['config']}: sweep {r['sweep_deg']:g}, tilt {r['tilt_deg']:g}, rpm {r['rpm']:.2f}, "
               f"{r['samples']} samples over x = {r['window_x_m'][0]:.3f}..{r['window_x_m'][1]:.3f} m")
-        print(f"  {'part':11s} {'contacts':>8s} {'draught N':>10s} {'vertical N':>10s} {'side N':>8s} {'torque N m':>10s}")
+        print(f"  {'part':11s} {'contacts':>8s} {'draught N':>10s} {'vertical N':>10s} {'side N':>8s} "
+              f"{'torque N m':>10s}")
         for name, p in r["parts"].items():
             print(f"  {name:11s} {p['contacts']:8.1f} {p['draught_N']:10.1f} {p['vertical_N']:10.1f} "
                   f"{p['side_N']:8.1f} {p['torque_Nm']:10.2f}")

@@ -54,7 +54,7 @@ class Prediction:
     factors: dict
     active_rule: str
     inputs: dict = field(default_factory=dict)
-    terms: dict = field(default_factory=dict)  # full mode: D, V, S and axle torque of each term (face, edge, back_face)
+    terms: dict = field(default_factory=dict)  # full mode, each term (face, edge, back_face): D, V, S, axle torque
 
     def to_dict(self) -> dict:
         return asdict(self)
