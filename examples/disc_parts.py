@@ -26,12 +26,12 @@ import json
 import math
 import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from discforce.config.dem import load_scenario
+from discforce.config.schema import load_toml
 from discforce.dem.engine import disc_frame
 from discforce.dem.post.disc_parts import PARTS, split
 from discforce.dem.scenarios.bed import Bed
@@ -41,8 +41,7 @@ from discforce.dem.scenarios import disc_run
 def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm: float | None, every: int) -> dict:
     src = config
     if rpm is not None:
-        data = tomllib.loads(config.read_text())
-        if "rotation" in data:
+        if "rotation" in load_toml(config):
             sys.exit(f"{config}: has a [rotation] table of its own; --rpm needs one without")
         src = out.parent / f"{config.stem}-rpm.toml"
         src.write_text(config.read_text() + f"\n[rotation]\nrpm = {rpm!r}\n")
@@ -62,7 +61,7 @@ def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm:
         if not surface:
             surface.append(Bed.load(out / "bed").surface_height)
         parts = split(np.asarray(c["point"])[on], -np.asarray(c["force"])[on], centre, frame, cfg.disc.thickness,
-                      0.5 * cfg.disc.diameter, cfg.disc.bevel, surface[0])
+                      cfg.disc.radius, cfg.disc.bevel, surface[0])
         samples.append((float(centre[0]), parts))
 
     summary = disc_run.start_run(src, out, rotation=rotation, bed=bed, observe=observe)  # progress on stderr

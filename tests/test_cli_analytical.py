@@ -129,4 +129,5 @@ def test_predict_at_sweep_90_shows_no_round_off(capsys):
     assert "-0" not in out
     code, out, _ = run(["predict", "--sweep", "90", "--tilt", "20", "--mode", "full", "--json"], capsys)
     d = json.loads(out)
+    # round-off in the JSON as computed: under the bounds the table rounds to 0 (1e-9 N, 1e-9 N m)
     assert abs(d["side_N"]) < 1e-9 and abs(d["terms"]["face"]["torque_Nm"]) < 1e-9

@@ -106,7 +106,8 @@ def test_newtons_third_law_on_the_disc(tiny_run):
         tq = np.cross(c["point"][on_disc] - np.asarray(centre), -f) @ frame[:, 2]
         axle = float(np.dot(w.body_torque(R.DISC), frame[:, 2]))
         couples = mu_r * float(np.abs(c["fn_s"][on_disc]).sum()) * r_max
-        assert abs(sum(v["torque"] for v in parts.values()) - axle) <= couples + f.shape[0] * eps * np.abs(tq).sum()
+        rounding = f.shape[0] * eps * float(np.abs(tq).sum())
+        assert abs(sum(v["torque"] for v in parts.values()) - axle) <= couples + rounding
         checked += 1
     assert checked >= 4
 

@@ -420,8 +420,8 @@ class _Progress:
             elapsed = time.monotonic() - self._start
             eta = elapsed * (1.0 - frac) / frac if frac > 0 else float("nan")
             print(f"{self.label}: {100 * frac:5.1f} % ({self.done}/{self.total} steps), {rate / 1e6:.2f} M "
-                  f"particle-steps/s in the engine, ETA {eta:.0f} s (at most: a stage may end before its last step)",
-                  file=sys.stderr, flush=True)
+                  f"particle-steps/s in the engine, ETA {eta:.0f} s (at most: a stage may end before its "
+                  "last step)", file=sys.stderr, flush=True)
 
 
 class Runner:

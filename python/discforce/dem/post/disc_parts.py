@@ -36,7 +36,8 @@ def classify(points, centre, frame, thickness: float, radius: float, bevel: floa
 
     frame: the (3, 3) matrix whose columns are t, n x t and n (:func:`discforce.dem.engine.disc_frame`);
     surface: the bed's surface height (m); bevel: the rim's wedge angle (rad)."""
-    X = np.asarray(points, float).reshape(-1, 3) - np.asarray(centre, float)
+    P = np.asarray(points, float).reshape(-1, 3)
+    X = P - np.asarray(centre, float)
     t, n = frame[:, 0], frame[:, 2]
     z = X @ n
     rho = np.linalg.norm(X - np.outer(z, n), axis=1)
@@ -44,7 +45,7 @@ def classify(points, centre, frame, thickness: float, radius: float, bevel: floa
     edge = rho >= radius - tol  # the rim itself, its corners included (a sphere off the rim touches one)
     face = (z >= 0.5 * thickness - tol) & ~edge
     back = (z <= -0.5 * thickness + tol) & (rho < r_b)
-    above = np.asarray(points, float).reshape(-1, 3)[:, 2] > surface
+    above = P[:, 2] > surface
     part = np.full(len(X), PARTS.index("rim"))
     part[back] = PARTS.index("back_face")
     part[face & ~above & (X @ t > 0)] = PARTS.index("face_front")
