@@ -17,7 +17,10 @@ the run's torque includes).
 
 ``--map DIR`` also draws each scenario's working-face pressure (kPa) over chord position and depth,
 averaged over the window (``DIR/<config name>-face.png``, the numbers in ``-face.csv`` beside it: bin
-centres along the trace and in depth, mm), with the rim, the surface and the point of action.
+centres along the trace and in depth, mm), with the rim, the surface and the point of action, and
+above the analytical model's map (full mode, ``--soil``, at the run's setting and mean rpm) on one
+colour scale (``-vs-model.png``), and prints where each model's push sits (peak, shares deeper than
+40 mm, behind the axle and above the surface: :func:`discforce.io.pressure_map.summary`).
 
 ``--rpm`` imposes one spin on every scenario (to compare settings at equal spin; the scenario must not
 have a [rotation] table of its own; it is run from a copy in the output folder, whose relative paths
@@ -38,7 +41,11 @@ from pathlib import Path
 
 import numpy as np
 
-from discforce.analytical.face_map import default_edges
+from discforce.analytical.face_map import default_edges, face_pressure_map
+from discforce.analytical.inputs import Options
+from discforce.analytical.presets import load_soil
+from discforce.analytical.vectorised import predict_many
+from discforce.errors import ConfigError
 from discforce.config.dem import load_scenario
 from discforce.config.schema import load_toml
 from discforce.dem.engine import disc_frame
@@ -49,7 +56,7 @@ from discforce.io import pressure_map
 
 
 def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm: float | None, every: int,
-            map_dir: Path | None = None) -> dict:
+            map_dir: Path | None = None, soil: str = "sandy-loam-ttt") -> dict:
     src = config
     if rpm is not None:
         if "rotation" in load_toml(config):
@@ -111,6 +118,17 @@ def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm:
         pressure_map.draw(Path(result["face_map"]), pressure, l_edges, depth_edges, title, R, cfg.depth, u_z,
                           (face["a_x_m"], face["b_z_m"]))
         pressure_map.write_csv(Path(result["face_map"]).with_suffix(".csv"), pressure, l_edges, depth_edges)
+        # the analytical model's map over the same cells, at the same setting and the run's mean spin
+        pred = predict_many(result["sweep_deg"], result["tilt_deg"], cfg.depth, cfg.speed, rpm=result["rpm"],
+                            soil=load_soil(soil)[0], options=Options(mode="full"))
+        model = face_pressure_map(pred, l_edges=l_edges, depth_edges=depth_edges)
+        result["map_summary"] = {"dem": pressure_map.summary(pressure, l_edges, depth_edges, u_z),
+                                 "model": pressure_map.summary(model["pressure"], l_edges, depth_edges, u_z)}
+        result["pair_map"] = str(map_dir / f"{config.stem}-vs-model.png")
+        pressure_map.draw_pair(Path(result["pair_map"]), [pressure, model["pressure"]],
+                               [title, f"model (full mode, soil {soil}) at {result['rpm']:.2f} rpm"],
+                               l_edges, depth_edges, R, cfg.depth, u_z,
+                               [(face["a_x_m"], face["b_z_m"]), (model["a_x_m"], model["b_z_m"])])
     return result
 
 
@@ -124,6 +142,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, help="keep the runs in OUT/<config name>")
     ap.add_argument("--map", type=Path, metavar="DIR",
                     help="also draw each scenario's face pressure map into DIR/<config name>-face.png (and .csv)")
+    ap.add_argument("--soil", default="sandy-loam-ttt",
+                    help="with --map: the analytical model's soil beside the DEM's map (preset or TOML file)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     if a.rpm is not None and a.rotation == "free":
@@ -131,13 +151,17 @@ def main(argv=None) -> int:
     if a.every < 1:
         ap.error("--every must be at least 1")
     if a.map:
+        try:  # the model's soil is needed only after each run: a bad name is refused before any
+            load_soil(a.soil)
+        except ConfigError as e:
+            ap.error(str(e))
         a.map.mkdir(parents=True, exist_ok=True)
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         for config in a.configs:
             base = a.out or Path(tmp)
             base.mkdir(parents=True, exist_ok=True)
-            results.append(run_one(config, a.bed, base / config.stem, a.rotation, a.rpm, a.every, a.map))
+            results.append(run_one(config, a.bed, base / config.stem, a.rotation, a.rpm, a.every, a.map, a.soil))
     if a.json:
         print(json.dumps(results, indent=1))
         return 0
@@ -155,6 +179,10 @@ def main(argv=None) -> int:
         tot = r["total"]
         print(f"  {'run (all)':11s} {'':8s} {tot['draught_N']:10.1f} {tot['vertical_N']:10.1f} {tot['side_N']:8.1f} "
               f"{tot['torque_Nm']:10.2f}   (every row; the rest of the torque: rolling-friction couples)")
+        if "map_summary" in r:
+            print(f"  face maps: {r['face_map']}, beside the model's: {r['pair_map']}")
+            for who, m in r["map_summary"].items():
+                print(f"    {who:5s} {pressure_map.summary_text(m)}")
     return 0
 
 

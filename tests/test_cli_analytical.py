@@ -153,6 +153,10 @@ def test_predict_map_writes_the_face_pressure(tmp_path, capsys):
     face = d["terms"]["face"]
     assert push == pytest.approx(face_normal(45.0, 0.0, face), rel=0.01)
     assert max(float(c["pressure_kPa"]) for c in cells) == pytest.approx(d["face_map"]["peak_kPa"], rel=1e-3)
+    # its summary adds up the same cells (the CSV keeps 4 digits); none of the model's push is above the surface
+    where = d["face_map"]["summary"]
+    assert where["force_N"] == pytest.approx(push, rel=1e-3) and where["above_share"] == 0.0
+    assert 0.0 < where["deep_share"] < 1.0 and 0.0 < where["behind_share"] < 1.0
 
 
 def face_normal(sweep_deg, tilt_deg, face):

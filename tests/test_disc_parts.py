@@ -180,3 +180,22 @@ def test_the_example_script_adds_up_to_the_runs_forces(capsys, tmp_path):
     assert l_mm[1] - l_mm[0] == pytest.approx(20.0, rel=0.15)  # bins of about 20 mm along the chord
     push = sum(float(c["pressure_kPa"]) for c in cells) * 1e3 * (l_mm[1] - l_mm[0]) * (d_mm[1] - d_mm[0]) * 1e-6
     assert 0.5 ** 0.5 * r["face"]["load_N"] < push <= r["face"]["load_N"]
+    # the summary adds up the same cells (the CSV keeps 4 digits); the model's map beside it, at the
+    # run's spin, has its push under the surface and on the same cells
+    where = r["map_summary"]
+    assert where["dem"]["force_N"] == pytest.approx(push, rel=1e-3)
+    assert where["model"]["force_N"] > 0 and where["model"]["above_share"] == 0.0
+    assert r["pair_map"] == str(tmp_path / "tiny-vs-model.png") and (tmp_path / "tiny-vs-model.png").stat().st_size > 0
+
+
+def test_the_example_refuses_an_unknown_soil_before_running(capsys, tmp_path):
+    """--soil is checked before the first run (a run takes minutes), naming the field."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("disc_parts_example", ROOT / "examples" / "disc_parts.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    with pytest.raises(SystemExit) as e:
+        example.main([str(TINY), "--map", str(tmp_path / "maps"), "--soil", "no-such-soil"])
+    assert e.value.code == 2 and "soil = 'no-such-soil'" in capsys.readouterr().err
+    assert not (tmp_path / "maps").exists()

@@ -83,7 +83,8 @@ def _draw_face_map(path: Path, op, soil, opts, rpm: float) -> dict:
                       op.depth, math.cos(op.tilt), (m["a_x_m"], m["b_z_m"]))
     csv = path.with_suffix(".csv")
     pressure_map.write_csv(csv, m["pressure"], m["l_edges"], m["depth_edges"])
-    return {"png": str(path), "csv": str(csv), "peak_kPa": float(m["pressure"].max() / 1e3)}
+    where = pressure_map.summary(m["pressure"], m["l_edges"], m["depth_edges"], math.cos(op.tilt))
+    return {"png": str(path), "csv": str(csv), "peak_kPa": float(m["pressure"].max() / 1e3), "summary": where}
 
 
 def options_from(mode, factors_method, **extra):
@@ -164,7 +165,9 @@ def predict(
         by_source.setdefault(source, []).append(name)
     typer.echo("soil: " + "; ".join(f"{', '.join(names)} from {source}" for source, names in by_source.items()))
     if face_map is not None:
+        from discforce.io.pressure_map import summary_text
+
         typer.echo(f"face pressure map: {out['face_map']['png']} (numbers in {out['face_map']['csv']}), "
-                   f"peak {out['face_map']['peak_kPa']:.0f} kPa")
+                   + summary_text(out["face_map"]["summary"]))
 
 
