@@ -149,17 +149,24 @@ def test_the_observer_sees_every_logged_row(tmp_path):
     assert calls == sorted(calls)
 
 
+def _example():
+    """examples/disc_parts.py as a module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("disc_parts_example", ROOT / "examples" / "disc_parts.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    return example
+
+
 @pytest.mark.slow
 def test_the_example_script_adds_up_to_the_runs_forces(capsys, tmp_path):
     """examples/disc_parts.py on the tiny scenario with a sample at every row: the parts' mean forces add
     up to the run's own means over its window. Not exactly: contacts() gives the forces of the step after
     each logged one, one of the many steps between rows; 0.5 % covers that (0.02 % seen)."""
-    import importlib.util
     import json
 
-    spec = importlib.util.spec_from_file_location("disc_parts_example", ROOT / "examples" / "disc_parts.py")
-    example = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(example)
+    example = _example()
     assert example.main([str(TINY), "--json", "--every", "1", "--map", str(tmp_path)]) == 0
     (r,) = json.loads(capsys.readouterr().out)
     assert r["samples"] > 50 and set(r["parts"]) == set(PARTS)
@@ -190,11 +197,7 @@ def test_the_example_script_adds_up_to_the_runs_forces(capsys, tmp_path):
 
 def test_the_example_refuses_an_unknown_soil_before_running(capsys, tmp_path):
     """--soil is checked before the first run (a run takes minutes), naming the field."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("disc_parts_example", ROOT / "examples" / "disc_parts.py")
-    example = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(example)
+    example = _example()
     with pytest.raises(SystemExit) as e:
         example.main([str(TINY), "--map", str(tmp_path / "maps"), "--soil", "no-such-soil"])
     assert e.value.code == 2 and "soil = 'no-such-soil'" in capsys.readouterr().err
