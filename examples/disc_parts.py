@@ -45,13 +45,13 @@ from discforce.analytical.face_map import default_edges, face_pressure_map
 from discforce.analytical.inputs import Options
 from discforce.analytical.presets import load_soil
 from discforce.analytical.vectorised import predict_many
-from discforce.errors import ConfigError
 from discforce.config.dem import load_scenario
 from discforce.config.schema import load_toml
 from discforce.dem.engine import disc_frame
 from discforce.dem.post.disc_parts import PARTS, classify, face_pressure, merge, pool, split
 from discforce.dem.scenarios.bed import Bed
 from discforce.dem.scenarios import disc_run
+from discforce.errors import ConfigError
 from discforce.io import pressure_map
 
 

@@ -1,7 +1,7 @@
 """The working face's pressure over chord position and depth as a picture (PNG) and a table (CSV).
 
 One drawing for both models: the analytical face (:func:`discforce.analytical.face_map.face_pressure_map`)
-and the DEM's (``examples/disc_parts.py --map``), apart or side by side on one colour scale
+and the DEM's (``examples/disc_parts.py --map``), apart or one above the other on one colour scale
 (:func:`draw_pair`), and the few numbers that say where the push sits (:func:`summary`). Cells are given
 by their edges along the trace (m, from below the axle, + towards the leading end) and in vertical depth
 below the surface (m).
@@ -44,7 +44,8 @@ def summary(pressure, l_edges, depth_edges, u_z: float, deep: float = DEEP) -> d
 
 def summary_text(s: dict) -> str:
     """One line of :func:`summary`'s numbers."""
-    return (f"peak {s['peak_kPa']:.0f} kPa at {round(1e3 * s['peak_l_m']):+d} mm, {1e3 * s['peak_depth_m']:.0f} mm deep; "
+    return (f"peak {s['peak_kPa']:.0f} kPa at {round(1e3 * s['peak_l_m']):+d} mm, "
+            f"{1e3 * s['peak_depth_m']:.0f} mm deep; "
             f"of its {s['force_N']:.0f} N: {100 * s['deep_share']:.0f} % deeper than {1e3 * s['deep_m']:.0f} mm, "
             f"{100 * s['behind_share']:.0f} % behind the axle, {100 * s['above_share']:.0f} % above the surface")
 
