@@ -56,7 +56,7 @@ from discforce.io import pressure_map
 
 
 def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm: float | None, every: int,
-            map_dir: Path | None = None, soil: str = "sandy-loam-ttt") -> dict:
+            map_dir: Path | None = None, soil_name: str = "sandy-loam-ttt", soil=None) -> dict:
     src = config
     if rpm is not None:
         if "rotation" in load_toml(config):
@@ -109,24 +109,22 @@ def run_one(config: Path, bed: str | None, out: Path, rotation: str | None, rpm:
     if map_dir:
         grids = [g for x, _, g in samples if x0 <= x <= x1]
         u_z = abs(np.cross(frame[:, 0], frame[:, 2])[2])
-        area = np.diff(l_edges)[:, None] * np.diff(depth_edges)[None, :] / u_z  # a bin's area in the disc plane
         result["face_map"] = str(map_dir / f"{config.stem}-face.png")
-        pressure = np.mean(grids, axis=0) / area
+        pressure = np.mean(grids, axis=0) / pressure_map.cell_area(l_edges, depth_edges, u_z)
         title = (f"DEM: sweep {result['sweep_deg']:g} deg, tilt {result['tilt_deg']:g} deg, {result['rpm']:.2f} rpm, "
                  f"{result['samples']} samples")
         face = result["face"]
-        pressure_map.draw(Path(result["face_map"]), pressure, l_edges, depth_edges, title, R, cfg.depth, u_z,
+        pressure_map.save(Path(result["face_map"]), pressure, l_edges, depth_edges, title, R, cfg.depth, u_z,
                           (face["a_x_m"], face["b_z_m"]))
-        pressure_map.write_csv(Path(result["face_map"]).with_suffix(".csv"), pressure, l_edges, depth_edges)
         # the analytical model's map over the same cells, at the same setting and the run's mean spin
         pred = predict_many(result["sweep_deg"], result["tilt_deg"], cfg.depth, cfg.speed, rpm=result["rpm"],
-                            soil=load_soil(soil)[0], options=Options(mode="full"))
+                            soil=soil or load_soil(soil_name)[0], options=Options(mode="full"))
         model = face_pressure_map(pred, l_edges=l_edges, depth_edges=depth_edges)
         result["map_summary"] = {"dem": pressure_map.summary(pressure, l_edges, depth_edges, u_z),
                                  "model": pressure_map.summary(model["pressure"], l_edges, depth_edges, u_z)}
         result["pair_map"] = str(map_dir / f"{config.stem}-vs-model.png")
         pressure_map.draw_pair(Path(result["pair_map"]), [pressure, model["pressure"]],
-                               [title, f"model (full mode, soil {soil}) at {result['rpm']:.2f} rpm"],
+                               [title, f"model (full mode, soil {soil_name}) at {result['rpm']:.2f} rpm"],
                                l_edges, depth_edges, R, cfg.depth, u_z,
                                [(face["a_x_m"], face["b_z_m"]), (model["a_x_m"], model["b_z_m"])])
     return result
@@ -150,9 +148,10 @@ def main(argv=None) -> int:
         ap.error("--rpm and --rotation free exclude each other")
     if a.every < 1:
         ap.error("--every must be at least 1")
+    soil = None
     if a.map:
         try:  # the model's soil is needed only after each run: a bad name is refused before any
-            load_soil(a.soil)
+            soil = load_soil(a.soil)[0]
         except ConfigError as e:
             ap.error(str(e))
         a.map.mkdir(parents=True, exist_ok=True)
@@ -161,7 +160,8 @@ def main(argv=None) -> int:
         for config in a.configs:
             base = a.out or Path(tmp)
             base.mkdir(parents=True, exist_ok=True)
-            results.append(run_one(config, a.bed, base / config.stem, a.rotation, a.rpm, a.every, a.map, a.soil))
+            results.append(run_one(config, a.bed, base / config.stem, a.rotation, a.rpm, a.every, a.map,
+                                   a.soil, soil))
     if a.json:
         print(json.dumps(results, indent=1))
         return 0

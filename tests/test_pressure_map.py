@@ -45,7 +45,8 @@ def test_a_map_without_push_and_a_wrong_shape():
 
 
 def test_the_pair_is_drawn(tmp_path):
-    """Both maps on one picture (a readable PNG, two panels and one colour bar)."""
+    """Both maps on one picture: a readable PNG taller than half its width, which a single map's
+    (8 x 3.6 in) is not."""
     import matplotlib.image
 
     path = tmp_path / "pair.png"

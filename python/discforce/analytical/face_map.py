@@ -36,7 +36,7 @@ def face_pressure_map(pred, index: int = 0, l_edges=None, depth_edges=None, sub:
     a cell that the rim or the active part's end cuts gets the share of it that is face). Returns a dict
     with ``pressure`` (len(l_edges) - 1, len(depth_edges) - 1), the edges, and the setting's rpm, a_x and
     b_z."""
-    s = getattr(pred, "setup", None)
+    s = pred.setup
     if s is None:
         raise ConfigError("mode", pred.mode, "full: the face's pressure map is a full-mode result")
     one = full_model.subset(s, np.array([index]))

@@ -77,14 +77,12 @@ def _draw_face_map(path: Path, op, soil, opts, rpm: float) -> dict:
     pred = predict_many(op.sweep_deg, op.tilt_deg, op.depth, op.speed, rpm=rpm, soil=soil, options=opts)
     m = face_pressure_map(pred)
     path.parent.mkdir(parents=True, exist_ok=True)
-    title = (f"model (full mode): sweep {op.sweep_deg:g} deg, tilt {op.tilt_deg:g} deg, {rpm:.2f} rpm, "
-             f"peak {m['pressure'].max() / 1e3:.0f} kPa")
-    pressure_map.draw(path, m["pressure"], m["l_edges"], m["depth_edges"], title, float(pred.setup.sec.radius[0]),
-                      op.depth, math.cos(op.tilt), (m["a_x_m"], m["b_z_m"]))
-    csv = path.with_suffix(".csv")
-    pressure_map.write_csv(csv, m["pressure"], m["l_edges"], m["depth_edges"])
     where = pressure_map.summary(m["pressure"], m["l_edges"], m["depth_edges"], math.cos(op.tilt))
-    return {"png": str(path), "csv": str(csv), "peak_kPa": float(m["pressure"].max() / 1e3), "summary": where}
+    title = (f"model (full mode): sweep {op.sweep_deg:g} deg, tilt {op.tilt_deg:g} deg, {rpm:.2f} rpm, "
+             f"peak {where['peak_kPa']:.0f} kPa")
+    csv = pressure_map.save(path, m["pressure"], m["l_edges"], m["depth_edges"], title,
+                            float(pred.setup.sec.radius[0]), op.depth, math.cos(op.tilt), (m["a_x_m"], m["b_z_m"]))
+    return {"png": str(path), "csv": str(csv), "peak_kPa": where["peak_kPa"], "summary": where}
 
 
 def options_from(mode, factors_method, **extra):

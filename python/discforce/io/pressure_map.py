@@ -16,20 +16,26 @@ import numpy as np
 DEEP = 0.04  # m: "deep" in :func:`summary`, the lower 27 mm of the paper's 67 mm working depth
 
 
+def cell_area(l_edges, depth_edges, u_z: float) -> np.ndarray:
+    """Each cell's area in the disc plane (m^2): dl dz / u_z, u_z = cos(tilt) the vertical part of the
+    plane's up-slope direction (a cell's depth range is a longer stretch of the tilted plane)."""
+    return np.diff(np.asarray(l_edges, float))[:, None] * np.diff(np.asarray(depth_edges, float))[None, :] / u_z
+
+
 def summary(pressure, l_edges, depth_edges, u_z: float, deep: float = DEEP) -> dict:
     """Where the face's push sits, from a map of mean pressures (Pa) per cell.
 
-    A cell's force is its pressure times its area in the disc plane, dl dz / u_z (u_z = cos(tilt), the
-    vertical part of the plane's up-slope direction). Returns ``force_N`` (their sum), ``peak_kPa`` and
-    the centre of its cell (``peak_l_m``, ``peak_depth_m``), and the shares of the force (0..1) in the
-    cells whose centre lies deeper than ``deep`` (``deep_share``), behind the axle (l < 0,
-    ``behind_share``) and above the surface (``above_share``). A map without push gives NaN shares."""
+    A cell's force is its pressure times its area in the disc plane (:func:`cell_area`). Returns
+    ``force_N`` (their sum), ``peak_kPa`` and the centre of its cell (``peak_l_m``, ``peak_depth_m``),
+    and the shares of the force (0..1) in the cells whose centre lies deeper than ``deep``
+    (``deep_share``), behind the axle (l < 0, ``behind_share``) and above the surface (``above_share``).
+    A map without push gives NaN shares."""
     p = np.asarray(pressure, float)
     l_edges, depth_edges = np.asarray(l_edges, float), np.asarray(depth_edges, float)
     if p.shape != (len(l_edges) - 1, len(depth_edges) - 1):
         raise ValueError(f"pressure has shape {p.shape}, the edges give {(len(l_edges) - 1, len(depth_edges) - 1)}")
     lc, dc = 0.5 * (l_edges[1:] + l_edges[:-1]), 0.5 * (depth_edges[1:] + depth_edges[:-1])
-    f = p * np.diff(l_edges)[:, None] * np.diff(depth_edges)[None, :] / u_z
+    f = p * cell_area(l_edges, depth_edges, u_z)
     total = float(f.sum())
     i, j = np.unravel_index(int(np.argmax(p)), p.shape)
 
@@ -56,6 +62,16 @@ def write_csv(path: Path, pressure, l_edges, depth_edges) -> None:
     rows = [f"{1e3 * a:.1f},{1e3 * b:.1f},{1e-3 * pressure[i, j]:.4g}" for i, a in enumerate(lc)
             for j, b in enumerate(dc)]
     Path(path).write_text("l_mm,depth_mm,pressure_kPa\n" + "\n".join(rows) + "\n")
+
+
+def save(path: Path, pressure, l_edges, depth_edges, title: str, radius: float, depth: float, u_z: float,
+         point: tuple[float, float] | None = None) -> Path:
+    """:func:`draw` into ``path`` and :func:`write_csv` beside it (same name, .csv); returns the CSV's path."""
+    path = Path(path)
+    draw(path, pressure, l_edges, depth_edges, title, radius, depth, u_z, point)
+    csv = path.with_suffix(".csv")
+    write_csv(csv, pressure, l_edges, depth_edges)
+    return csv
 
 
 def _panel(ax, pressure, l_edges, depth_edges, title, radius, depth, u_z, point, vmax=None):
