@@ -75,7 +75,7 @@ def test_predict_and_paper_take_uncertainty(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     u = d["uncertainty"]
     assert u["samples"] == 8 and u["draught_N"]["p5"] <= u["draught_N"]["median"] <= u["draught_N"]["p95"]
-    assert set(d["terms"]) == {"face", "edge", "back_face"}
+    assert set(d["terms"]) == {"face", "edge", "back_face", "land"}
     out = tmp_path / "paper"
     assert main(["paper", "--out", str(out), "--mode", "full", "--uncertainty", str(f)]) == 0
     s = json.loads((out / "summary.json").read_text())

@@ -12,9 +12,11 @@ measurements or stated effects):
    Rankine-Bell passive pressure, with friction and adhesion.
 4. **Back face** (:mod:`furrow_wall`): at-rest pressure where the back face still touches the wall the
    bevel pushed aside.
-5. **Heap** (:mod:`accumulation`): the soil heaped ahead of the face (transport along the face, angle
+5. **Land** (:mod:`rim_land`): the flat of a blunt or worn edge (``Options.edge_land``; 0, the sharp
+   edge as drawn, by default) at bearing capacity, with friction along its slide.
+6. **Heap** (:mod:`accumulation`): the soil heaped ahead of the face (transport along the face, angle
    of repose, spill at the chord's ends) as a surcharge on each element's failure zone.
-6. **Rotation**: the spin at which the torque of all of these about the axle balances the hub
+7. **Rotation**: the spin at which the torque of all of these about the axle balances the hub
    bearing's friction (:mod:`bearing`), or a given rpm.
 
 Reported forces are the soil's reaction on the disc, D = -F.x, V = F.z, S = -F.y (spec section 4).
@@ -35,12 +37,14 @@ from discforce.analytical.disc_geometry import Sections, frames
 from discforce.analytical.edge_bevel import bevel_contact, bevel_geometry, bevel_traction
 from discforce.analytical.face_reaction import face_reaction
 from discforce.analytical.furrow_wall import back_face_contact, back_face_traction
+from discforce.analytical.rim_land import land_contact, land_traction
 from discforce.analytical.root_bracket import root_from_zero
 from discforce.analytical.slip import wedge_slide
 from discforce.config.schema import G
 from discforce.config.threads import threads_for
+from discforce.errors import ConfigError
 
-TERMS = ("face", "edge", "back_face")
+TERMS = ("face", "edge", "back_face", "land")
 BLOCK = 512  # settings per pass of :func:`solve`: a block's (S, 32, 6) work arrays stay in the CPU's cache
 
 
@@ -66,6 +70,7 @@ class FullSetup:
     bevel_width: float
     edge: dict | None = None  # :func:`edge_bevel.bevel_contact`, what of the bevel's term the spin leaves
     back: dict | None = None  # :func:`furrow_wall.back_face_contact`, likewise for the back face
+    land: dict | None = None  # :func:`rim_land.land_contact`, likewise for the rim's land
 
 
 def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> FullSetup:
@@ -81,8 +86,12 @@ def setup(sweep, tilt, depth, speed, radius, soil, fac, options, rule, disc) -> 
     b = t_b / math.tan(theta_b) if theta_b > 0 else 0.0
     edge = bevel_contact(sec, sweep, soil, t_b, theta_b) if options.edge else None
     back = back_face_contact(sec, sweep, soil, t_b, b) if options.back_face else None
+    if options.edge_land > disc.thickness:
+        raise ConfigError("edge_land", f"{options.edge_land * 1e3:g} mm",
+                          f"at most the disc's thickness ({disc.thickness * 1e3:g} mm)")
+    land = land_contact(sec, sweep, soil, options.edge_land)
     return FullSetup(sec, frame, sweep, speed, soil, A1, A_u0, fac.N_q, A5, fac.m, k, rule, options, t_b, theta_b, b,
-                     edge, back)
+                     edge, back, land)
 
 
 def evaluate(s: FullSetup, omega, report: bool = True) -> dict:
@@ -102,6 +111,7 @@ def evaluate(s: FullSetup, omega, report: bool = True) -> dict:
     terms["edge"] = bevel_traction(s.edge, s.frame, s.speed, s.sweep, s.sec.tilt, omega) if o.edge else zero
     terms["back_face"] = (back_face_traction(s.back, s.frame, s.speed, s.sweep, s.sec.tilt, omega)
                           if o.back_face else zero)
+    terms["land"] = land_traction(s.land, s.frame, s.speed, s.sweep, s.sec.tilt, omega)
     F = sum(terms[k]["F"] for k in TERMS)
     torque = sum(terms[k]["torque"] for k in TERMS)
     return {"F": F, "torque": torque, "terms": terms, "l0": l0, "l1": l1, "P": face["P"], "b_z": face["b_z"],
@@ -222,4 +232,4 @@ def subset(s: FullSetup, sel) -> FullSetup:
     sec = Sections(s.sec.radius[sel], s.sec.depth[sel], s.sec.tilt[sel])
     return FullSetup(sec, take(s.frame), s.sweep[sel], s.speed[sel], take(s.soil), s.A1[sel], s.A_uniform0[sel],
                      s.N_q[sel], s.A5[sel], s.m[sel], s.k[sel], s.rule, s.options, s.t_b, s.theta_b, s.bevel_width,
-                     take(s.edge), take(s.back))
+                     take(s.edge), take(s.back), take(s.land))

@@ -108,6 +108,9 @@ class Options(Model):
     # which side of the rim is bevelled (choice; the paper gives only the 16 deg wedge angle):
     # "back" one bevel on the back face, "both" two of half the angle, "front" on the working face
     bevel_side: Literal["back", "both", "front"] = "back"
+    # width of the flat across the rim of a blunt or worn edge, at bearing capacity (full mode,
+    # :mod:`rim_land`); 0: the sharp edge as drawn (the paper gives none); at most the disc's thickness
+    edge_land: Length(0.0, 0.1, lo_open=False) = 0.0
     # rolling bearing friction M = mu P d_m / 2 with P the load on the bearing (SKF's constant-
     # coefficient estimate; mu = 0.0015 for deep-groove ball bearings); d_m the bearing's mean
     # diameter (choice: 35 mm, a 6205-size hub bearing). Full mode only; bearing_torque adds to it.
@@ -115,3 +118,10 @@ class Options(Model):
     bearing_diameter: Length(0.0, 0.5, lo_open=False) = 0.035
     # adhesion c_a times the active face area, along the friction direction (spec section 4)
     adhesion_force: bool = True
+
+    @field_validator("edge_land")
+    @classmethod
+    def _land_in_full_mode(cls, v, info):
+        if v > 0 and info.data.get("mode") != "full":
+            raise ValueError("a full-mode term: set mode = 'full', or leave edge_land at 0")
+        return v

@@ -107,6 +107,8 @@ def predict(
     active_ratio: Optional[str] = typer.Option(None, help="measured L_a/L (0.5..1)"),
     active_rule: Optional[str] = typer.Option(None, help="active part: auto, sine or slip"),
     bearing_torque: Optional[str] = typer.Option(None, help="bearing torque for rpm prediction (N m)"),
+    edge_land: Optional[str] = typer.Option(None, "--edge-land", help="full mode: width of the flat of a blunt or "
+                                            "worn rim (e.g. '1 mm'), at bearing capacity; default 0, sharp"),
     scrubbing: bool = typer.Option(False, help="add the back-face scrubbing term (paper and vector mode)"),
     uncertainty: Optional[Path] = typer.Option(None, "--uncertainty", help="soil ranges TOML: report the median "
                                                "and the 5-95 % band over the soil samples"),
@@ -120,7 +122,7 @@ def predict(
 
     op = _operation(sweep, tilt, depth, speed, rpm)
     opts = options_from(mode, factors_method, active_ratio=active_ratio, bearing_torque=bearing_torque,
-                        scrubbing=scrubbing, active_rule=active_rule)
+                        scrubbing=scrubbing, active_rule=active_rule, edge_land=edge_land)
     soil_obj, soil_from = load_soil(soil)
     if face_map is not None and opts.mode != "full":
         raise ConfigError("--map", str(face_map), "with --mode full (the face's pressure map is a full-mode result)")
