@@ -1,0 +1,164 @@
+"""The rim's land (full mode, :mod:`discforce.analytical.rim_land`): its bearing factors against the
+published table, its reaction against an integral written in the world frame, its closed form at a
+vanishing sweep, and what a worn edge does to the free disc."""
+
+import math
+
+import numpy as np
+import pytest
+
+from discforce.analytical.disc_geometry import Sections, frames
+from discforce.analytical.rim_land import bearing_factors, land_contact, land_traction
+from discforce.errors import ConfigError
+
+R, D, V = 0.23, 0.067, 2 / 3.6
+SOIL = {"gamma": 18247.0, "c": 9000.0, "c_a": 3700.0, "phi": math.radians(35), "delta": math.radians(26.57),
+        "q": 0.0}
+
+
+def _one(**values):
+    return {k: np.array([float(v)]) for k, v in (SOIL | values).items()}
+
+
+def _land(sweep_deg, tilt_deg, omega, width, soil, n_arc=None):
+    b, a = math.radians(sweep_deg), math.radians(tilt_deg)
+    sec = Sections(np.array([R]), np.array([D]), np.array([a]))
+    kw = {} if n_arc is None else {"n_arc": n_arc}
+    contact = land_contact(sec, np.array([b]), soil, width, **kw)
+    return land_traction(contact, frames(np.array([b]), np.array([a])), np.array([V]), np.array([b]), np.array([a]),
+                         np.array([omega]))
+
+
+def test_bearing_factors_match_the_published_table():
+    """phi = 30 deg: N_c 30.14, N_q 18.40, N_gamma 22.40 (Vesic 1973, the tables of foundation
+    textbooks to four digits, hence 2e-4); phi -> 0: Prandtl's punch, N_c = 2 + pi, N_q = 1, N_gamma = 0."""
+    Nc, Nq, Ng = bearing_factors(math.radians(30))
+    assert (float(Nc), float(Nq), float(Ng)) == pytest.approx((30.14, 18.40, 22.40), rel=2e-4)
+    Nc0, Nq0, Ng0 = bearing_factors(0.0)
+    assert (float(Nc0), float(Nq0), float(Ng0)) == pytest.approx((2 + math.pi, 1.0, 0.0), abs=1e-12)
+    assert float(bearing_factors(1e-6)[0]) == pytest.approx(2 + math.pi, rel=1e-5)  # continuous at 0
+
+
+@pytest.mark.parametrize("sweep,tilt,omega", [(26, 0, 2.2), (26, 20, 2.0), (45, -15, 1.5), (6, 20, 2.5),
+                                              (90, 20, 0.0)])
+def test_land_against_an_integral_in_the_world_frame(sweep, tilt, omega):
+    """Written from the disc's motion alone, in x, y, z: a rim point X = r e_r(psi) of the disc turning
+    at Omega about its face normal n moves at v = V x + Omega n x X; the land bears where v.e_r > 0 and
+    the point is under the surface, at q_f = c N_c + gamma z N_q + gamma w N_gamma / 2 along -e_r, with
+    (q_f tan(delta) + c_a) against the slide v - (v.e_r) e_r. The arc's ends are found by root search,
+    not from the module's closed form; Gauss over a smooth arc, hence 1e-9."""
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+
+    w = 1e-3
+    b, a = math.radians(sweep), math.radians(tilt)
+    t, n, u = (f[0] for f in frames(np.array([b]), np.array([a])))
+    x = np.array([1.0, 0.0, 0.0])
+    Nc, Nq, Ng = (float(f) for f in bearing_factors(SOIL["phi"]))
+    centre_z = R * math.cos(a) - D  # the axle's height above the surface (the lowest point at depth D)
+
+    def at(psi):
+        e_r = math.sin(psi) * t - math.cos(psi) * u
+        X = R * e_r
+        v = V * x + omega * np.cross(n, X)
+        return e_r, X, v, -(centre_z + X[2])
+
+    advance = lambda psi: at(psi)[2] @ at(psi)[0]  # noqa: E731
+    depth = lambda psi: at(psi)[3]  # noqa: E731
+    psi_s = brentq(depth, 0.0, 0.5 * math.pi)
+    lo = -psi_s if advance(-psi_s) > 0 else brentq(advance, -psi_s, psi_s)
+    assert advance(0.5 * (lo + psi_s)) > 0
+
+    def traction(psi):
+        e_r, X, v, z = at(psi)
+        q = SOIL["c"] * Nc + SOIL["gamma"] * z * Nq + 0.5 * SOIL["gamma"] * w * Ng
+        slide = v - (v @ e_r) * e_r
+        f = -q * e_r - (q * math.tan(SOIL["delta"]) + SOIL["c_a"]) * slide / np.linalg.norm(slide)
+        return f, X
+
+    def integral(g):
+        return quad(lambda p: g(*traction(p)) * w * R, lo, psi_s, epsabs=0, epsrel=1e-11)[0]
+
+    F = np.array([integral(lambda f, X, k=k: f[k]) for k in range(3)])
+    T = integral(lambda f, X: np.cross(X, f) @ n)
+    out = _land(sweep, tilt, omega, w, _one())
+    assert out["F"][0] == pytest.approx(F, abs=1e-9 * np.linalg.norm(F))
+    assert out["torque"][0] == pytest.approx(T, abs=1e-9 * np.linalg.norm(F) * R)
+    assert np.linalg.norm(F) > 10.0  # a 1 mm land bears tens of newtons: not a vacuous comparison
+
+
+def test_land_in_weightless_soil_without_friction_is_a_uniform_push():
+    """gamma = 0, delta = 0, c_a = 0, tilt 0: q_f = c N_c over the leading arc 0 < psi < psi_s, so the
+    force is c N_c w r [-(1 - cos psi_s) t + sin psi_s u] and the torque zero (no friction)."""
+    soil = _one(gamma=0.0, delta=0.0, c_a=0.0)
+    w, b = 2e-3, math.radians(26)
+    out = _land(26, 0, 2.0, w, soil)
+    psi_s = math.acos((R - D) / R)
+    qf = SOIL["c"] * float(bearing_factors(SOIL["phi"])[0])
+    t, n, u = (f[0] for f in frames(np.array([b]), np.array([0.0])))
+    want = qf * w * R * (-(1 - math.cos(psi_s)) * t + math.sin(psi_s) * u)
+    assert out["F"][0] == pytest.approx(want, abs=1e-12 * np.linalg.norm(want))
+    assert out["torque"][0] == pytest.approx(0.0, abs=1e-12 * qf * w * R * R)
+    assert out["load"][0] == pytest.approx(qf * w * R * psi_s, rel=1e-12)
+
+
+@pytest.mark.parametrize("speed_ratio", [0.8, 0.9, 0.97])
+def test_land_torque_at_a_vanishing_sweep_has_its_closed_form(speed_ratio):
+    """Sweep -> 0: no axial slide, so the friction is tau = c_a + c N_c tan(delta) (gamma = 0) along
+    the tangent, braking where Omega > Omega_0(psi) = V cos(psi) / r and driving elsewhere: with
+    psi* = acos(Omega r / V), T = -tau w r^2 (psi_s - 2 psi*). The friction's sign jumps at psi*, which
+    Gauss resolves only to one node's weight (pi/2 psi_s / N at most): 2000 nodes, two weights' worth."""
+    soil = _one(gamma=0.0)
+    w, N = 1e-3, 2000
+    omega = speed_ratio * V / R
+    out = _land(1e-7, 0, omega, w, soil, n_arc=N)
+    psi_s = math.acos((R - D) / R)
+    psi_star = math.acos(speed_ratio)
+    assert 0 < psi_star < psi_s
+    Nc = float(bearing_factors(SOIL["phi"])[0])
+    tau = SOIL["c"] * Nc * math.tan(SOIL["delta"]) + SOIL["c_a"]
+    want = -tau * w * R * R * (psi_s - 2 * psi_star)
+    assert out["torque"][0] == pytest.approx(want, abs=2 * (0.5 * math.pi * psi_s / N) * tau * w * R * R)
+
+
+def test_sharp_edge_has_no_land():
+    """Width 0 (the default): no contact, no force, no torque."""
+    sec = Sections(np.array([R]), np.array([D]), np.array([0.0]))
+    assert land_contact(sec, np.array([0.5]), _one(), 0.0) is None
+    out = land_traction(None, frames(np.array([0.5]), np.array([0.0])), np.array([V]), np.array([0.5]),
+                        np.array([0.0]), np.array([2.0]))
+    assert not out["F"].any() and not out["torque"].any()
+
+
+def test_a_worn_edge_slows_the_free_disc_and_more_so_at_tilt():
+    """The land brakes (its rolling spin on the leading arc lies below the rim's V cos(beta) / r), and
+    tilt lowers that spin further (V A cos(psi + psi_0) / r) while driving the lowest rim into the furrow
+    bottom: at 26 and 45 deg a 1 mm land slows the free disc by more at tilt 20 than at tilt 0, which
+    turns the sharp disc's rise of the free rpm with tilt into a fall at 26 deg. Its push is upward
+    (it resists penetration) at both tilts."""
+    from discforce.analytical.inputs import Options
+    from discforce.analytical.vectorised import predict_many
+
+    sweeps, tilts = [26, 26, 45, 45], [0, 20, 0, 20]
+    sharp = predict_many(sweeps, tilts, options=Options(mode="full"), predict_rotation=True)
+    worn = predict_many(sweeps, tilts, options=Options(mode="full", edge_land=1e-3), predict_rotation=True)
+    slower = sharp.rpm - worn.rpm
+    assert (slower > 0).all()
+    assert slower[1] > slower[0] and slower[3] > slower[2]
+    assert sharp.rpm[1] > sharp.rpm[0] and worn.rpm[1] < worn.rpm[0]
+    assert (worn.terms["land"][:, 2] > 0).all() and (worn.term_torques["land"] < 0).all()
+    assert not sharp.terms["land"].any()
+
+
+def test_edge_land_is_a_full_mode_width_within_the_disc():
+    """Refused, naming the field and the limit: a land in paper mode, a negative one, one wider than the
+    disc's 6 mm."""
+    from discforce.analytical.inputs import Operation, Options
+    from discforce.analytical.model import predict
+
+    with pytest.raises(ConfigError, match="edge_land.*mode = 'full'"):
+        Options(edge_land="1 mm")
+    with pytest.raises(ConfigError, match="edge_land.*0 m <= value"):
+        Options(mode="full", edge_land="-1 mm")
+    with pytest.raises(ConfigError, match=r"edge_land = '7 mm': at most the disc's thickness \(6 mm\)"):
+        predict(Operation(sweep=26), None, None, Options(mode="full", edge_land="7 mm"))
