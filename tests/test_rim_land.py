@@ -77,7 +77,7 @@ def test_land_against_an_integral_in_the_world_frame(sweep, tilt, omega):
         return f, X
 
     def integral(g):
-        return quad(lambda p: g(*traction(p)) * w * R, lo, psi_s, epsabs=0, epsrel=1e-11)[0]
+        return quad(lambda p: g(*traction(p)) * w * R, lo, psi_s, epsabs=1e-9, epsrel=1e-11)[0]
 
     F = np.array([integral(lambda f, X, k=k: f[k]) for k in range(3)])
     T = integral(lambda f, X: np.cross(X, f) @ n)
