@@ -24,16 +24,17 @@ ROOT = Path(__file__).resolve().parents[1]
 # longer run (--modules stress_characteristics.py)
 MODULES = ("disc_geometry.py", "element_integration.py", "rotation.py", "partition.py", "model.py",
            "active_part.py", "slip.py", "face_reaction.py", "edge_bevel.py", "furrow_wall.py", "accumulation.py",
-           "bearing.py", "full_model.py", "root_bracket.py", "vectorised.py", "passive_failure.py")
+           "bearing.py", "full_model.py", "root_bracket.py", "vectorised.py", "passive_failure.py", "rim_land.py")
 # quickest to fail first (pytest -x stops at the first failure)
 TESTS = ("tests/test_analytical_paper_regression.py", "tests/test_analytical_paper_equations.py",
          "tests/test_disc_model.py", "tests/test_analytical_full_mode.py", "tests/test_disc_geometry.py",
-         "tests/test_analytical_spin_balance.py", "tests/test_analytical_terms.py")
+         "tests/test_analytical_spin_balance.py", "tests/test_analytical_terms.py", "tests/test_rim_land.py")
 # tests that check a module directly, run first for it
 _FULL = ("tests/test_analytical_terms.py", "tests/test_analytical_full_mode.py")
 MODULE_TESTS = {"passive_failure.py": ("tests/test_passive_failure.py", "tests/test_analytical_factor_table.py"),
                 "disc_geometry.py": ("tests/test_disc_geometry.py",),
                 "root_bracket.py": ("tests/test_analytical_spin_balance.py",),
+                "rim_land.py": ("tests/test_rim_land.py",),
                 **{m: _FULL for m in ("edge_bevel.py", "furrow_wall.py", "accumulation.py", "face_reaction.py",
                                       "full_model.py", "bearing.py")}}
 

@@ -121,6 +121,18 @@ def test_land_torque_at_a_vanishing_sweep_has_its_closed_form(speed_ratio):
     assert out["torque"][0] == pytest.approx(want, abs=2 * (0.5 * math.pi * psi_s / N) * tau * w * R * R)
 
 
+def test_edge_on_land_is_the_mean_of_its_two_sides():
+    """Sweep 90, tilt 0: the rim neither advances nor retreats, and just below 90 deg the leading half
+    bears (just above, the trailing one). The land is taken at their mean: no side force or torque, the
+    draught and vertical force of one side's limit (mirror images share them; 89.9999 deg, 1e-5)."""
+    at90 = _land(90, 0, 0.0, 1e-3, _one())
+    below = _land(89.9999, 0, 0.0, 1e-3, _one())
+    x, y, z = at90["F"][0]
+    assert abs(y) < 1e-9 * abs(x) and abs(at90["torque"][0]) < 1e-9 * abs(x) * R
+    assert (x, z) == pytest.approx((below["F"][0][0], below["F"][0][2]), rel=1e-5)
+    assert below["F"][0][1] != pytest.approx(0.0, abs=1.0)  # one side alone pushes sideways
+
+
 def test_sharp_edge_has_no_land():
     """Width 0 (the default): no contact, no force, no torque."""
     sec = Sections(np.array([R]), np.array([D]), np.array([0.0]))

@@ -56,10 +56,16 @@ def bearing_factors(phi):
 
 
 def bearing_arc(sweep, tilt, psi_s):
-    """(psi_lo, psi_hi): the submerged arc of the rim that advances into the soil (v.e_r > 0)."""
-    psi0 = np.arctan2(np.sin(sweep) * np.sin(tilt), np.cos(sweep))
+    """(psi_lo, psi_hi, share): the submerged arc of the rim that advances into the soil (v.e_r > 0).
+
+    At sweep 90 deg and no tilt the rim neither advances nor retreats (A = 0): either half would bear
+    for a sweep just below or just above, and the land is taken at the mean of the two, the whole
+    submerged rim at half its pressure (share 0.5; else 1), which keeps the mirror symmetry there."""
+    A = np.hypot(np.cos(sweep), np.sin(sweep) * np.sin(tilt))
+    edge_on = A < 1e-12
+    psi0 = np.where(edge_on, 0.5 * np.pi, np.arctan2(np.sin(sweep) * np.sin(tilt), np.cos(sweep)))
     lo = np.maximum(-psi0, -psi_s)
-    return lo, np.maximum(np.minimum(np.pi - psi0, psi_s), lo)
+    return lo, np.maximum(np.minimum(np.pi - psi0, psi_s), lo), np.where(edge_on, 0.5, 1.0)
 
 
 def land_contact(sec, sweep, soil, width, n_arc=N_ARC) -> dict | None:
@@ -70,13 +76,13 @@ def land_contact(sec, sweep, soil, width, n_arc=N_ARC) -> dict | None:
         return None
     r, c = sec.radius, sec.centre_height
     psi_s = np.arccos(np.clip(c / r, -1.0, 1.0))
-    lo, hi = bearing_arc(sweep, sec.tilt, psi_s)
+    lo, hi, share = bearing_arc(sweep, sec.tilt, psi_s)
     psi, wpsi = nodes(lo, hi, n_arc)  # (S, N)
     z = np.maximum(r[:, None] * np.cos(psi) - c[:, None], 0.0) * np.cos(sec.tilt)[:, None]
     g = {k: np.asarray(v, float)[:, None] for k, v in soil.items()}
     Nc, Nq, Ng = bearing_factors(g["phi"])
     q = g["c"] * Nc + (g["gamma"] * z + g["q"]) * Nq + 0.5 * g["gamma"] * width * Ng
-    return {"psi": psi, "wgt": wpsi * r[:, None] * width, "q": q, "tau": q * np.tan(g["delta"]) + g["c_a"],
+    return {"psi": psi, "wgt": wpsi * (r * share)[:, None] * width, "q": q, "tau": q * np.tan(g["delta"]) + g["c_a"],
             "r": r[:, None]}
 
 
