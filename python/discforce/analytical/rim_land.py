@@ -10,7 +10,7 @@ velocity has a positive part along e_r; the spin is tangential and drops out, le
 
 A = |(cos(beta), sin(beta) sin(alpha_t))|, psi_0 = atan2(sin(beta) sin(alpha_t), cos(beta)): the leading
 rim, and at tilt also the lowest rim, which the tilted disc's travel down its own plane
-(V sin(beta) sin(alpha_t)) drives into the furrow bottom. The land bears on psi_0 < psi < psi_s, the
+(V sin(beta) sin(alpha_t)) drives into the furrow bottom. The land bears on -psi_0 < psi < psi_s, the
 submerged part of that arc (cos(psi_s) = (r - h / cos(alpha_t)) / r).
 
 Pressure. The land is a strip footing w wide pushed into the soil at depth z (the rim point's vertical
@@ -29,9 +29,9 @@ Why it turns the spin. The slide's tangential part at psi is (Omega - Omega_0(ps
     Omega_0(psi) = V [cos(beta) cos(psi) - sin(beta) sin(alpha_t) sin(psi)] / r = V A cos(psi + psi_0) / r,
 
 so the land brakes a disc turning faster than its own rolling spin there, which lies below the rim's
-rolling speed V cos(beta) / r on the leading arc and falls further with tilt (the leading arc's points
-come later in psi + psi_0). The axial slide V sin(beta) cos(alpha_t) makes the braking grow smoothly with
-Omega - Omega_0 rather than jump.
+rolling speed V cos(beta) / r on the leading arc (psi > 0), and lower still at tilt, by
+V sin(beta) sin(alpha_t) sin(psi) / r. The axial slide V sin(beta) cos(alpha_t) makes the braking grow
+smoothly with Omega - Omega_0 rather than jump.
 """
 
 from __future__ import annotations
