@@ -87,14 +87,16 @@ def test_land_against_an_integral_in_the_world_frame(sweep, tilt, omega):
     assert np.linalg.norm(F) > 10.0  # a 1 mm land bears tens of newtons: not a vacuous comparison
 
 
-def test_land_in_weightless_soil_without_friction_is_a_uniform_push():
-    """gamma = 0, delta = 0, c_a = 0, tilt 0: q_f = c N_c over the leading arc 0 < psi < psi_s, so the
-    force is c N_c w r [-(1 - cos psi_s) t + sin psi_s u] and the torque zero (no friction)."""
-    soil = _one(gamma=0.0, delta=0.0, c_a=0.0)
+@pytest.mark.parametrize("surcharge", [0.0, 2000.0])
+def test_land_in_weightless_soil_without_friction_is_a_uniform_push(surcharge):
+    """gamma = 0, delta = 0, c_a = 0, tilt 0: q_f = c N_c + q N_q over the leading arc 0 < psi < psi_s,
+    so the force is q_f w r [-(1 - cos psi_s) t + sin psi_s u] and the torque zero (no friction)."""
+    soil = _one(gamma=0.0, delta=0.0, c_a=0.0, q=surcharge)
     w, b = 2e-3, math.radians(26)
     out = _land(26, 0, 2.0, w, soil)
     psi_s = math.acos((R - D) / R)
-    qf = SOIL["c"] * float(bearing_factors(SOIL["phi"])[0])
+    Nc, Nq, _ = (float(f) for f in bearing_factors(SOIL["phi"]))
+    qf = SOIL["c"] * Nc + surcharge * Nq
     t, n, u = (f[0] for f in frames(np.array([b]), np.array([0.0])))
     want = qf * w * R * (-(1 - math.cos(psi_s)) * t + math.sin(psi_s) * u)
     assert out["F"][0] == pytest.approx(want, abs=1e-12 * np.linalg.norm(want))
@@ -139,7 +141,7 @@ def test_sharp_edge_has_no_land():
     assert land_contact(sec, np.array([0.5]), _one(), 0.0) is None
     out = land_traction(None, frames(np.array([0.5]), np.array([0.0])), np.array([V]), np.array([0.5]),
                         np.array([0.0]), np.array([2.0]))
-    assert not out["F"].any() and not out["torque"].any()
+    assert not out["F"].any() and not out["torque"].any() and not out["load"].any()
 
 
 def test_a_worn_edge_slows_the_free_disc_and_more_so_at_tilt():
