@@ -57,6 +57,8 @@ def test_factors_json(capsys):
     (["factors", "--phi", "0", "--delta", "0"], "phi"),
     (["factors", "--phi", "30", "--delta", "35"], "delta"),
     (["predict", "--map", "face.png"], "--map"),  # paper mode has no pressure over the face
+    (["predict", "--edge-land", "1 mm"], "edge_land"),  # a full-mode term
+    (["predict", "--mode", "full", "--edge-land", "7 mm"], "edge_land"),  # wider than the 6 mm disc
 ])
 def test_bad_input_is_one_line_exit_2(args, field, capsys):
     code, out, err = run(args, capsys)
@@ -65,6 +67,21 @@ def test_bad_input_is_one_line_exit_2(args, field, capsys):
     assert len(lines) == 1, err
     assert lines[0].startswith("error: ") and field in lines[0]
     assert "Traceback" not in err
+
+
+def test_predict_edge_land_adds_a_braking_land_term(capsys):
+    """--edge-land reaches the model: the JSON's land term pushes up (it resists penetration) and brakes,
+    and the free disc turns slower than with the sharp default edge."""
+    args = ["predict", "--sweep", "26", "--tilt", "20", "--mode", "full", "--rpm", "predict", "--json"]
+    code, out, _ = run(args + ["--edge-land", "1 mm"], capsys)
+    assert code == 0
+    worn = json.loads(out)
+    assert worn["terms"]["land"]["vertical_N"] > 10 and worn["terms"]["land"]["torque_Nm"] < -1
+    assert worn["inputs"]["options"]["edge_land"] == pytest.approx(1e-3)
+    code, out, _ = run(args, capsys)
+    sharp = json.loads(out)
+    assert sharp["terms"]["land"] == {"draught_N": 0.0, "vertical_N": 0.0, "side_N": 0.0, "torque_Nm": 0.0}
+    assert worn["rpm"] < sharp["rpm"]
 
 
 def test_unknown_key_in_soil_file(tmp_path, capsys):
