@@ -42,6 +42,7 @@ import math
 import numpy as np
 
 from discforce.analytical.quadrature import nodes
+from discforce.analytical.slip import disc_point_velocity
 
 N_ARC = 16
 N_RADIAL = 4
@@ -136,12 +137,9 @@ def bevel_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     wgt, sigma, tang, rho = (pick(contact[k]) for k in ("wgt", "sigma", "tang", "rho"))
     cpsi3, spsi3, Nt, Nu, Nn = (pick(contact[k]) for k in ("cpsi", "spsi", "Nt", "Nu", "Nn"))
     t, n, u = pick(t), pick(n), pick(u)
-    # disc point velocity relative to the wall, in (t, u, n) components: V x + Omega n x X with
-    # X = rho e_r, n x e_r = -(sin psi u + cos psi t)
+    # disc point velocity relative to the wall at X = rho e_r = rho (sin psi t - cos psi u)
     V, be, om, tl = (pick(np.asarray(x, float) + np.zeros(S))[:, None, None] for x in (speed, sweep, omega, tilt))
-    vt = V * np.cos(be) - om * rho * cpsi3
-    vu = -V * np.sin(be) * np.sin(tl) - om * rho * spsi3
-    vn = V * np.sin(be) * np.cos(tl)
+    vt, vu, vn = disc_point_velocity(V, be, tl, om, rho * spsi3, -rho * cpsi3)
     vN = vt * Nt + vu * Nu + vn * Nn
     st_, su_, sn_ = -(vt - vN * Nt), -(vu - vN * Nu), -(vn - vN * Nn)  # soil slide over the bevel
     norm = np.sqrt(st_ * st_ + su_ * su_ + sn_ * sn_)

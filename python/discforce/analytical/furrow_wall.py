@@ -32,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from discforce.analytical.quadrature import nodes
+from discforce.analytical.slip import disc_point_velocity
 
 N_ARC = 12
 N_PATH = 6
@@ -108,11 +109,11 @@ def back_face_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     if contact is None:
         return {"F": np.zeros((S, 3)), "torque": np.zeros(S), "area": np.zeros(S)}
     wgt, wt, Xt, Xu = (contact[k] for k in ("wgt", "wt", "Xt", "Xu"))  # wt: area weight x friction strength
-    # the wall at rest slides over the disc at -(V x + Omega n x X), in-plane: with n x X = Xt (-u) + Xu t
+    # the wall at rest slides over the disc at -(V x + Omega n x X), in-plane
     V, be, om = (np.asarray(x, float)[:, None, None] for x in (speed, sweep, omega))
     tl = np.asarray(tilt, float)[:, None, None]
-    vt = -(V * np.cos(be) + om * Xu)
-    vu = -(-V * np.sin(be) * np.sin(tl) - om * Xt)
+    vt, vu, _ = disc_point_velocity(V, be, tl, om, Xt, Xu)
+    vt, vu = -vt, -vu
     norm = np.hypot(vt, vu)
     safe = np.where(norm > 0, norm, 1.0)
     et, eu = vt / safe, vu / safe

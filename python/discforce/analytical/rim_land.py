@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from discforce.analytical.quadrature import nodes
+from discforce.analytical.slip import disc_point_velocity
 
 N_ARC = 24
 
@@ -96,10 +97,7 @@ def land_traction(contact, frame, speed, sweep, tilt, omega) -> dict:
     psi, wgt, q, tau, r = (contact[k] for k in ("psi", "wgt", "q", "tau", "r"))
     V, be, om, tl = (np.asarray(x, float)[:, None] + np.zeros((S, 1)) for x in (speed, sweep, omega, tilt))
     sp, cp = np.sin(psi), np.cos(psi)
-    # disc point velocity relative to the soil, (t, u, n) parts: V x + Omega n x (r e_r), n x e_r = -(sin psi u + cos psi t)
-    vt = V * np.cos(be) - om * r * cp
-    vu = -V * np.sin(be) * np.sin(tl) - om * r * sp
-    vn = V * np.sin(be) * np.cos(tl)
+    vt, vu, vn = disc_point_velocity(V, be, tl, om, r * sp, -r * cp)  # at X = r e_r
     # its part in the land's plane, spanned by the tangent -(cos psi t + sin psi u) and n
     along = -(vt * cp + vu * sp)
     norm = np.hypot(along, vn)

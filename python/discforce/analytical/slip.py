@@ -56,6 +56,14 @@ def slip(k_u, speed, sweep, omega, l, y):
     return omega * y - speed * np.cos(sweep), k_u + omega * l
 
 
+def disc_point_velocity(speed, sweep, tilt, omega, X_t, X_u):
+    """(v_t, v_u, v_n): the velocity V x + Omega n x X of the disc point X = X_t t + X_u u relative to
+    soil at rest (the furrow wall, the soil ahead of the rim), with x = (cos(beta), -sin(beta) sin(alpha_t),
+    sin(beta) cos(alpha_t)) in (t, u, n) and n x X = X_u t - X_t u. Arrays broadcast."""
+    return (speed * np.cos(sweep) + omega * X_u, -speed * np.sin(sweep) * np.sin(tilt) - omega * X_t,
+            speed * np.sin(sweep) * np.cos(tilt) + 0.0 * X_t)
+
+
 def slip_active_interval(k, omega, chord):
     """(l0, l1): the chord positions where k + Omega l > 0, within [-L/2, L/2] (the slip rule)."""
     half = 0.5 * chord
