@@ -142,6 +142,11 @@ class Sections:
         return self.radius - self.in_plane_depth
 
     @property
+    def rim_half_angle(self):
+        """psi_s: the rim is under the surface for |psi| < psi_s from its lowest point, cos(psi_s) = c / r."""
+        return np.arccos(np.clip(self.centre_height / self.radius, -1.0, 1.0))
+
+    @property
     def chord(self):
         h, r = self.in_plane_depth, self.radius
         return 2.0 * np.sqrt(np.maximum(2.0 * r * h - h * h, 0.0))

@@ -98,8 +98,7 @@ def bevel_contact(sec, sweep, soil, t_b, theta_b, n_arc=N_ARC, n_radial=N_RADIAL
         return None
     r, c = sec.radius, sec.centre_height
     b = t_b / math.tan(theta_b)
-    psi_s = np.arccos(np.clip(c / r, -1.0, 1.0))
-    lo, hi = bearing_arc(sweep, sec.tilt, theta_b, psi_s)
+    lo, hi = bearing_arc(sweep, sec.tilt, theta_b, sec.rim_half_angle)
     psi, wpsi = nodes(lo, hi, n_arc)  # (S, Na)
     cpsi = np.cos(psi)
     with np.errstate(divide="ignore"):

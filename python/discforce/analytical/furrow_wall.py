@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from discforce.analytical.quadrature import nodes
-from discforce.analytical.slip import disc_point_velocity
+from discforce.analytical.slip import disc_point_velocity, rim_entry_arc
 
 N_ARC = 12
 N_PATH = 6
@@ -71,10 +71,7 @@ def back_face_contact(sec, sweep, soil, t_b, bevel_width, n_arc=N_ARC, n_path=N_
     Vp = np.hypot(mt, mu)
     mt, mu = mt / Vp, mu / Vp
     s_max = contact_band(Vp, sweep, tilt, t_b)
-    psi_s = np.arccos(np.clip(c / r, -1.0, 1.0))
-    phi0 = np.arctan2(-mu, mt)  # m.e_r = mt sin psi - mu cos psi = sin(psi + phi0) for |m| = 1
-    lo = np.maximum(-phi0, -psi_s)
-    hi = np.maximum(np.minimum(np.pi - phi0, psi_s), lo)
+    lo, hi = rim_entry_arc(sweep, tilt, sec.rim_half_angle)  # where m.e_r > 0
     psi, wpsi = nodes(lo, hi, n_arc)  # (S, Na)
     sp, cp = np.sin(psi), np.cos(psi)
     me = mt[:, None] * sp - mu[:, None] * cp  # m . e_r >= 0

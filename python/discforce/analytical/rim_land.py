@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from discforce.analytical.quadrature import nodes
-from discforce.analytical.slip import disc_point_velocity
+from discforce.analytical.slip import disc_point_velocity, rim_entry_arc
 
 N_ARC = 24
 
@@ -62,11 +62,9 @@ def bearing_arc(sweep, tilt, psi_s):
     At sweep 90 deg and no tilt the rim neither advances nor retreats (A = 0): either half would bear
     for a sweep just below or just above, and the land is taken at the mean of the two, the whole
     submerged rim at half its pressure (share 0.5; else 1), which keeps the mirror symmetry there."""
-    A = np.hypot(np.cos(sweep), np.sin(sweep) * np.sin(tilt))
-    edge_on = A < 1e-12
-    psi0 = np.where(edge_on, 0.5 * np.pi, np.arctan2(np.sin(sweep) * np.sin(tilt), np.cos(sweep)))
-    lo = np.maximum(-psi0, -psi_s)
-    return lo, np.maximum(np.minimum(np.pi - psi0, psi_s), lo), np.where(edge_on, 0.5, 1.0)
+    edge_on = np.hypot(np.cos(sweep), np.sin(sweep) * np.sin(tilt)) < 1e-12  # A = 0
+    lo, hi = rim_entry_arc(sweep, tilt, psi_s)
+    return np.where(edge_on, -psi_s, lo), np.where(edge_on, psi_s, hi), np.where(edge_on, 0.5, 1.0)
 
 
 def land_contact(sec, sweep, soil, width, n_arc=N_ARC) -> dict | None:
@@ -76,8 +74,7 @@ def land_contact(sec, sweep, soil, width, n_arc=N_ARC) -> dict | None:
     if width <= 0.0:
         return None
     r, c = sec.radius, sec.centre_height
-    psi_s = np.arccos(np.clip(c / r, -1.0, 1.0))
-    lo, hi, share = bearing_arc(sweep, sec.tilt, psi_s)
+    lo, hi, share = bearing_arc(sweep, sec.tilt, sec.rim_half_angle)
     psi, wpsi = nodes(lo, hi, n_arc)  # (S, N)
     z = np.maximum(r[:, None] * np.cos(psi) - c[:, None], 0.0) * np.cos(sec.tilt)[:, None]
     g = {k: np.asarray(v, float)[:, None] for k, v in soil.items()}

@@ -64,6 +64,16 @@ def disc_point_velocity(speed, sweep, tilt, omega, X_t, X_u):
             speed * np.sin(sweep) * np.cos(tilt) + 0.0 * X_t)
 
 
+def rim_entry_arc(sweep, tilt, psi_s):
+    """(psi_lo, psi_hi): the submerged rim, |psi| < psi_s, where the travel's in-plane part
+    (cos(beta), -sin(beta) sin(alpha_t)) in (t, u) points out of the disc, along e_r = sin(psi) t - cos(psi) u:
+    there x.e_r = A sin(psi + psi_0) > 0, psi_0 = atan2(sin(beta) sin(alpha_t), cos(beta)), so that rim
+    point advances into the soil and the soil enters over it. Empty (psi_hi = psi_lo) where none does."""
+    psi0 = np.arctan2(np.sin(sweep) * np.sin(tilt), np.cos(sweep))
+    lo = np.maximum(-psi0, -psi_s)
+    return lo, np.maximum(np.minimum(np.pi - psi0, psi_s), lo)
+
+
 def slip_active_interval(k, omega, chord):
     """(l0, l1): the chord positions where k + Omega l > 0, within [-L/2, L/2] (the slip rule)."""
     half = 0.5 * chord
